@@ -1,0 +1,1 @@
+"""Sub-commands of ``harness``: each module here registers one (see ``harness.cli``)."""

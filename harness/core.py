@@ -1,0 +1,247 @@
+"""Block interface and the fixed-step loop.
+
+Every block is vectorised over *members*: a batch of ``n`` independent runs that share
+one structure but may differ in parameters. A single run is a batch of one, so the
+one-run loop and the batch engine are the same code.
+
+Signals live on a *bus*, a ``(n_signals, n)`` float64 array holding the value of every
+signal at the current tick. A block reads its ``inputs`` (gathered rows of the bus) and
+writes its ``outputs`` (a contiguous slice of the bus, so writing is free).
+
+Two kinds of block, as in Drake and python-control:
+
+- *feedthrough* blocks (pilot, controller, task) compute ``y_k`` from ``u_k`` and their
+  state, and advance their state to ``k + 1``;
+- *state* blocks (``feedthrough = False``: plants, actuator) have outputs that depend on
+  state only. ``initial_output`` writes ``y_0``; ``step`` consumes ``u_k`` and writes
+  ``y_{k+1}``.
+
+A tick runs the feedthrough blocks in dependency order, records the bus (all signals
+consistent at tick ``k``), then steps the state blocks on inputs gathered before any of
+them wrote. An algebraic loop among feedthrough blocks is refused at wiring time.
+Time is ``t = k * dt`` on an integer tick, never an accumulated float.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+import numpy as np
+import pandas as pd
+
+
+class WiringError(ValueError):
+    """Blocks that cannot be connected: a missing signal, a duplicate or a loop."""
+
+
+class Block(ABC):
+    """One vectorised system of the loop.
+
+    Subclasses set ``inputs`` and ``outputs`` (signal names, units in the name) and
+    ``n`` (number of members). Parameters live on the block and never change during a
+    run; everything that changes lives in the state object returned by ``reset``.
+    """
+
+    inputs: tuple[str, ...] = ()
+    outputs: tuple[str, ...] = ()
+    feedthrough: ClassVar[bool] = True
+    n: int = 1
+
+    @abstractmethod
+    def reset(self, rng: np.random.Generator) -> Any:
+        """Return a fresh state for all members."""
+
+    def initial_output(self, state: Any, y: np.ndarray) -> None:
+        """Write ``y_0`` into ``y`` (state blocks only)."""
+        raise NotImplementedError
+
+    @abstractmethod
+    def step(self, k: int, state: Any, u: np.ndarray, y: np.ndarray) -> None:
+        """Advance one tick.
+
+        Parameters
+        ----------
+        k : int
+            Tick index; time is ``k * dt``.
+        state : Any
+            The object returned by ``reset``; updated in place.
+        u : ndarray, shape (len(inputs), n)
+            Input values at tick ``k``. Read only.
+        y : ndarray, shape (len(outputs), n)
+            Output rows of the bus, written in place (``y_k`` for feedthrough blocks,
+            ``y_{k+1}`` for state blocks).
+        """
+
+
+def stack_params(parts: list[Any]) -> Any:
+    """Concatenate per-member parameter dataclasses along their first axis."""
+    first = parts[0]
+    values = {
+        name: np.concatenate([np.asarray(getattr(p, name)) for p in parts], axis=0)
+        for name in first.__dataclass_fields__
+    }
+    return type(first)(**values)
+
+
+@dataclass
+class Record:
+    """Time series of every signal of a run: ``data[k, signal, member]``.
+
+    Parameters
+    ----------
+    dt_s : float
+        Base step (s).
+    signals : list of str
+        Signal names, in bus order.
+    data : ndarray, shape (n_ticks, n_signals, n_members)
+    """
+
+    dt_s: float
+    signals: list[str]
+    data: np.ndarray
+    n_valid: np.ndarray = field(default=None)  # ticks recorded per member (ends at failure)
+
+    def __post_init__(self) -> None:
+        if self.n_valid is None:
+            self.n_valid = np.full(self.data.shape[2], self.data.shape[0], dtype=np.int64)
+
+    @property
+    def time_s(self) -> np.ndarray:
+        return np.arange(self.data.shape[0]) * self.dt_s
+
+    def signal(self, name: str, member: int = 0) -> np.ndarray:
+        """One signal of one member, truncated where that member stopped."""
+        return self.data[: self.n_valid[member], self.signals.index(name), member]
+
+    def member(self, i: int) -> Record:
+        """The record of one member as a batch of one."""
+        n = int(self.n_valid[i])
+        return Record(self.dt_s, list(self.signals), self.data[:n, :, i : i + 1].copy())
+
+    def to_frame(self, member: int = 0) -> pd.DataFrame:
+        """Columns ``time_s`` and one per signal."""
+        n = int(self.n_valid[member])
+        frame = pd.DataFrame(self.data[:n, :, member], columns=self.signals)
+        frame.insert(0, "time_s", self.time_s[:n])
+        return frame
+
+
+class Simulation:
+    """A wired set of blocks sharing one bus.
+
+    Parameters
+    ----------
+    blocks : list of Block
+        All with the same ``n``. Every input must be some block's output.
+    dt_s : float
+        Base step (s).
+    """
+
+    def __init__(self, blocks: list[Block], dt_s: float) -> None:
+        if not dt_s > 0 or not np.isfinite(dt_s):
+            raise WiringError(f"dt_s must be a positive finite number, got {dt_s}")
+        self.dt_s = float(dt_s)
+        sizes = {b.n for b in blocks}
+        if len(sizes) != 1:
+            raise WiringError(f"blocks disagree on the number of members: {sorted(sizes)}")
+        self.n = sizes.pop()
+        self.signals: list[str] = []
+        self._slices: dict[int, slice] = {}
+        for b in blocks:
+            start = len(self.signals)
+            for name in b.outputs:
+                if name in self.signals:
+                    raise WiringError(f"signal {name!r} is written by two blocks")
+                self.signals.append(name)
+            self._slices[id(b)] = slice(start, len(self.signals))
+        index = {name: i for i, name in enumerate(self.signals)}
+        self._inputs: dict[int, np.ndarray] = {}
+        for b in blocks:
+            missing = [s for s in b.inputs if s not in index]
+            if missing:
+                raise WiringError(
+                    f"{type(b).__name__} needs {missing}, which no block writes; "
+                    f"signals are {self.signals}"
+                )
+            self._inputs[id(b)] = np.array([index[s] for s in b.inputs], dtype=np.intp)
+        self.direct = _topological(
+            [b for b in blocks if b.feedthrough], {s: b for b in blocks for s in b.outputs}
+        )
+        self.stateful = [b for b in blocks if not b.feedthrough]
+        self.blocks = blocks
+
+    def run(
+        self,
+        n_ticks: int,
+        rng: np.random.Generator | None = None,
+        stop: Any = None,
+    ) -> Record:
+        """Fly ``n_ticks`` ticks and return the record.
+
+        Parameters
+        ----------
+        n_ticks : int
+            Number of ticks (samples) recorded; the run covers ``n_ticks * dt_s``.
+        rng : Generator, optional
+            Source of randomness handed to every block's ``reset``.
+        stop : callable, optional
+            ``stop(k, bus) -> bool array (n,)``: members that must stop at tick ``k``
+            (for example on leaving the envelope). A stopped member keeps its last
+            values; ``Record.n_valid`` tells where it ended.
+        """
+        rng = rng if rng is not None else np.random.default_rng(0)
+        bus = np.zeros((len(self.signals), self.n))
+        data = np.empty((n_ticks, len(self.signals), self.n))
+        n_valid = np.full(self.n, n_ticks, dtype=np.int64)
+        states = {id(b): b.reset(rng) for b in self.blocks}
+        for b in self.stateful:
+            b.initial_output(states[id(b)], bus[self._slices[id(b)]])
+
+        direct = [
+            (b.step, states[id(b)], self._inputs[id(b)], bus[self._slices[id(b)]])
+            for b in self.direct
+        ]
+        stateful = [
+            (b.step, states[id(b)], self._inputs[id(b)], bus[self._slices[id(b)]])
+            for b in self.stateful
+        ]
+        alive = np.ones(self.n, dtype=bool)
+        take = np.take
+        for k in range(n_ticks):
+            for step, state, idx, y in direct:
+                step(k, state, take(bus, idx, axis=0), y)
+            data[k] = bus
+            if stop is not None:
+                ended = alive & stop(k, bus)
+                if ended.any():
+                    n_valid[ended] = k + 1
+                    alive &= ~ended
+                    if not alive.any():
+                        break
+            gathered = [take(bus, idx, axis=0) for _, _, idx, _ in stateful]
+            for (step, state, _, y), u in zip(stateful, gathered, strict=True):
+                step(k, state, u, y)
+        return Record(self.dt_s, list(self.signals), data, n_valid)
+
+
+def _topological(blocks: list[Block], writer: dict[str, Block]) -> list[Block]:
+    """Order feedthrough blocks so each runs after those it reads; refuse loops."""
+    pending = {id(b): b for b in blocks}
+    ordered: list[Block] = []
+    done: set[int] = set()
+    while pending:
+        ready = [
+            b
+            for b in pending.values()
+            if all(not writer[s].feedthrough or id(writer[s]) in done for s in b.inputs)
+        ]
+        if not ready:
+            names = sorted(type(b).__name__ for b in pending.values())
+            raise WiringError(f"algebraic loop among feedthrough blocks: {names}")
+        for b in ready:
+            ordered.append(b)
+            done.add(id(b))
+            del pending[id(b)]
+    return ordered

@@ -1,0 +1,17 @@
+"""Errors a user can act on: the CLI prints them without a traceback and exits 2."""
+
+from __future__ import annotations
+
+
+class UserError(Exception):
+    """Bad input from a user (file, key, value). The message says what is allowed."""
+
+
+def location(path: str, line: int | None, key: str | None) -> str:
+    """``file:line: key`` prefix for a message (parts that are unknown are left out)."""
+    where = str(path)
+    if line is not None:
+        where += f":{line}"
+    if key:
+        where += f": {key}"
+    return where

@@ -1,0 +1,1 @@
+"""Human-pilot models (see ``pilots.base`` for how to add one)."""
