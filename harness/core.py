@@ -31,6 +31,8 @@ from typing import Any, ClassVar
 import numpy as np
 import pandas as pd
 
+from harness.errors import Diverged
+
 
 class WiringError(ValueError):
     """Blocks that cannot be connected: a missing signal, a duplicate or a loop."""
@@ -102,6 +104,8 @@ class Record:
     signals: list[str]
     data: np.ndarray
     n_valid: np.ndarray = field(default=None)  # ticks recorded per member (ends at failure)
+    failure: str | None = None  # reason a block gave for ending the run (``Diverged``)
+    failure_time_s: float | None = None
 
     def __post_init__(self) -> None:
         if self.n_valid is None:
@@ -209,20 +213,26 @@ class Simulation:
         ]
         alive = np.ones(self.n, dtype=bool)
         take = np.take
-        for k in range(n_ticks):
-            for step, state, idx, y in direct:
-                step(k, state, take(bus, idx, axis=0), y)
-            data[k] = bus
-            if stop is not None:
-                ended = alive & stop(k, bus)
-                if ended.any():
-                    n_valid[ended] = k + 1
-                    alive &= ~ended
-                    if not alive.any():
-                        break
-            gathered = [take(bus, idx, axis=0) for _, _, idx, _ in stateful]
-            for (step, state, _, y), u in zip(stateful, gathered, strict=True):
-                step(k, state, u, y)
+        k = 0
+        try:
+            for k in range(n_ticks):
+                for step, state, idx, y in direct:
+                    step(k, state, take(bus, idx, axis=0), y)
+                data[k] = bus
+                if stop is not None:
+                    ended = alive & stop(k, bus)
+                    if ended.any():
+                        n_valid[ended] = k + 1
+                        alive &= ~ended
+                        if not alive.any():
+                            break
+                gathered = [take(bus, idx, axis=0) for _, _, idx, _ in stateful]
+                for (step, state, _, y), u in zip(stateful, gathered, strict=True):
+                    step(k, state, u, y)
+        except Diverged as exc:
+            # The tick that failed was recorded before the state blocks stepped.
+            n_valid = np.minimum(n_valid, k + 1)
+            return Record(self.dt_s, list(self.signals), data, n_valid, exc.reason, k * self.dt_s)
         return Record(self.dt_s, list(self.signals), data, n_valid)
 
 

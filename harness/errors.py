@@ -15,3 +15,14 @@ def location(path: str, line: int | None, key: str | None) -> str:
     if key:
         where += f": {key}"
     return where
+
+
+class Diverged(Exception):
+    """A run that left its envelope or produced NaN; raised by a block's ``step``.
+
+    The loop catches it, ends the run at that tick and records ``reason``.
+    """
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
