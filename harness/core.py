@@ -213,12 +213,13 @@ class Simulation:
         ]
         alive = np.ones(self.n, dtype=bool)
         take = np.take
-        k = 0
+        k = last = -1
         try:
             for k in range(n_ticks):
                 for step, state, idx, y in direct:
                     step(k, state, take(bus, idx, axis=0), y)
                 data[k] = bus
+                last = k
                 if stop is not None:
                     ended = alive & stop(k, bus)
                     if ended.any():
@@ -230,8 +231,7 @@ class Simulation:
                 for (step, state, _, y), u in zip(stateful, gathered, strict=True):
                     step(k, state, u, y)
         except Diverged as exc:
-            # The tick that failed was recorded before the state blocks stepped.
-            n_valid = np.minimum(n_valid, k + 1)
+            n_valid = np.minimum(n_valid, last + 1)
             return Record(self.dt_s, list(self.signals), data, n_valid, exc.reason, k * self.dt_s)
         return Record(self.dt_s, list(self.signals), data, n_valid)
 
