@@ -1,0 +1,119 @@
+"""One fully resolved run (``RunSpec``) and its stable id."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, field_validator, model_validator
+
+from harness.actuator import ActuatorConfig
+from harness.config import Section
+from harness.linear747 import AIRCRAFT_MODELS, derivatives
+from harness.lqr import LQRConfig
+from harness.rover import RoverThresholds
+from harness.task import TaskConfig
+from pilots.base import PilotModel, delay_steps, pilot_model
+
+DEFAULT_DT_S = 1.0 / 120.0
+
+
+class LinearPlantConfig(Section):
+    """``plant: {kind: linear}``: the linear model of ``aircraft:`` is the aircraft.
+
+    A run that leaves these bounds is recorded as diverged.
+    """
+
+    kind: Literal["linear"] = "linear"
+    max_theta_deg: float = Field(60.0, gt=0)
+    max_q_deg_s: float = Field(100.0, gt=0)
+
+
+class AircraftConfig(Section):
+    """``aircraft:``: the linear model (stage 1 plant, stage 2 reference model)."""
+
+    model: str = "b747-etkin"
+    derivatives: dict[str, float] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _known(self) -> AircraftConfig:
+        if self.model not in AIRCRAFT_MODELS:
+            raise ValueError(f"unknown aircraft {self.model!r}; known: {list(AIRCRAFT_MODELS)}")
+        derivatives(self.model, **self.derivatives)  # raises with the nearest name
+        return self
+
+
+class PilotConfig(Section):
+    """``pilot:``: model name, gain K, delay and the model's own coefficients."""
+
+    model: str = "tustin"
+    gain: float = Field(1.0, gt=0)
+    delay_s: float = Field(0.3, ge=0)
+    params: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _params(self) -> PilotConfig:
+        self.params = pilot_model(self.model).model_validate(self.params).model_dump()
+        return self
+
+    def coefficients(self) -> PilotModel:
+        """The model with its coefficients (validated)."""
+        return pilot_model(self.model).model_validate(self.params)
+
+
+class RunSpec(Section):
+    """Everything that decides one run. Identical specs give identical results."""
+
+    name: str = ""
+    seed: int = Field(0, ge=0)
+    dt_s: float = Field(DEFAULT_DT_S, gt=0, description="base step (s)")
+    duration_s: float = Field(60.0, gt=0)
+    plant: Annotated[LinearPlantConfig, Field(discriminator="kind")] = LinearPlantConfig()
+    aircraft: AircraftConfig = AircraftConfig()
+    actuator: ActuatorConfig = ActuatorConfig()
+    controller: Annotated[LQRConfig, Field(discriminator="kind")] = LQRConfig()
+    pilot: PilotConfig = PilotConfig()
+    task: TaskConfig = TaskConfig()
+    rover: RoverThresholds = RoverThresholds()
+
+    @field_validator("dt_s")
+    @classmethod
+    def _dt(cls, dt: float) -> float:
+        if dt > 1.0:
+            raise ValueError(f"dt_s is the base step in seconds; {dt} s is too coarse (<= 1)")
+        return dt
+
+    @model_validator(mode="after")
+    def _delay(self) -> RunSpec:
+        try:
+            delay_steps(self.pilot.delay_s, self.dt_s)
+        except Exception as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    @property
+    def n_ticks(self) -> int:
+        return round(self.duration_s / self.dt_s)
+
+    def run_id(self) -> str:
+        """Stable id from the parameters (the name is a label, not a parameter)."""
+        payload = json.dumps(self.model_dump(exclude={"name"}), sort_keys=True)
+        return hashlib.sha256(payload.encode()).hexdigest()[:12]
+
+
+def flat_params(spec: RunSpec) -> dict[str, Any]:
+    """Dotted-path parameters for the results table (lists as JSON text)."""
+    out: dict[str, Any] = {}
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(f"{prefix}.{k}" if prefix else k, v)
+        elif isinstance(value, list | tuple):
+            out[prefix] = json.dumps(value)
+        else:
+            out[prefix] = value
+
+    walk("", spec.model_dump())
+    return out
