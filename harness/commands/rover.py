@@ -1,0 +1,109 @@
+"""``harness rover FILE``: ROVER PIO score of a recorded run (CSV or Parquet)."""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import json
+
+import pydantic
+
+from harness.errors import UserError
+from harness.rover import FLAG_NAMES, Q_UNITS, RoverScore, RoverThresholds, score_file
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``rover`` parser."""
+    names = ", ".join(RoverThresholds.model_fields)
+    parser = subparsers.add_parser(
+        "rover",
+        help="ROVER PIO level of a recorded run (CSV or Parquet)",
+        description=(
+            "Score a recorded run with ROVER: PIO level (%% of run time), the share of "
+            "time each flag was on, and the PIO intervals."
+        ),
+    )
+    parser.add_argument("file", help="CSV (.csv) or Parquet (.parquet, .pq) file")
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--time-col", default="time_s", help="time column, s (time_s)")
+    parser.add_argument(
+        "--cmd-col", default="pilot_cmd", help="pilot command column, normalised (pilot_cmd)"
+    )
+    parser.add_argument("--q-col", default="q_rad_s", help="pitch-rate column (q_rad_s)")
+    parser.add_argument(
+        "--q-unit", default="rad/s", choices=list(Q_UNITS), help="pitch-rate unit (rad/s)"
+    )
+    parser.add_argument(
+        "--threshold",
+        action="extend",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help=f"override a threshold; names: {names}",
+    )
+    parser.set_defaults(func=run)
+
+
+def parse_thresholds(items: list[str]) -> RoverThresholds:
+    """``RoverThresholds`` from ``name=value`` strings; ``UserError`` on a bad one."""
+    fields = list(RoverThresholds.model_fields)
+    values: dict[str, float] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise UserError(f"--threshold {item!r}: expected NAME=VALUE")
+        if name not in fields:
+            close = [f for f in fields if f.startswith(name)] if name else []
+            close = close or difflib.get_close_matches(name, fields, n=1)
+            hint = f"did you mean {close[0]!r}? " if close else ""
+            raise UserError(
+                f"--threshold {name}: unknown threshold; {hint}allowed: {', '.join(fields)}"
+            )
+        try:
+            values[name] = float(text)
+        except ValueError:
+            raise UserError(f"--threshold {name}: {text!r} is not a number") from None
+    try:
+        return RoverThresholds(**values)
+    except pydantic.ValidationError as exc:
+        raise UserError(f"--threshold: {_problems(exc)}") from None
+
+
+def _problems(exc: pydantic.ValidationError) -> str:
+    """``key: message; ...`` from a validation error, without pydantic's prefixes."""
+    parts = []
+    for err in exc.errors():
+        key = ".".join(map(str, err["loc"])) or "thresholds"
+        parts.append(f"{key}: {err['msg'].removeprefix('Value error, ')}")
+    return "; ".join(parts)
+
+
+def format_score(path: str, result: RoverScore) -> str:
+    """Human-readable report of one score."""
+    lines = [f"{path}: PIO level {result.pio_level_pct:.2f} % of run time", "flags on:"]
+    lines += [f"  {name:<8} {result.flags_pct[name]:6.2f} %" for name in FLAG_NAMES]
+    if result.intervals:
+        lines.append("PIO intervals (s):")
+        lines += [f"  {t0:10.3f} .. {t1:10.3f}" for t0, t1 in result.intervals]
+    else:
+        lines.append("no PIO interval")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Score the file and print the result."""
+    thresholds = parse_thresholds(args.threshold)
+    result = score_file(
+        args.file,
+        time_col=args.time_col,
+        cmd_col=args.cmd_col,
+        q_col=args.q_col,
+        q_unit=args.q_unit,
+        thresholds=thresholds,
+    )
+    if args.json:
+        print(json.dumps(result.to_dict()))
+    else:
+        print(format_score(args.file, result))
+    return 0
