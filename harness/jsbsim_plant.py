@@ -26,8 +26,9 @@ from typing import Any, Literal
 import jsbsim
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
+from harness.config import Section
 from harness.core import Block
 from harness.errors import Diverged, UserError
 
@@ -37,23 +38,22 @@ jsbsim.FGJSBBase().debug_lvl = 0
 
 FT_TO_M = 0.3048
 DT_S = 1.0 / 120.0  # JSBSim's default rate
+# By path, not importlib.resources: under the editable install ``aircraft`` resolves
+# as a namespace package that resources.files() rejects when run outside the repo.
 DATA_FILE = Path(__file__).resolve().parents[1] / "aircraft" / "jsbsim_b747.yaml"
 
 
 @cache
 def _defaults() -> dict[str, Any]:
-    with open(DATA_FILE, encoding="utf-8") as fh:
-        return yaml.safe_load(fh)
+    return yaml.safe_load(DATA_FILE.read_text(encoding="utf-8"))
 
 
 def _env_default(key: str) -> Any:
     return Field(default_factory=lambda: _defaults()["envelope"][key])
 
 
-class Envelope(BaseModel):
+class Envelope(Section):
     """Flight envelope; leaving it (or a NaN state) ends the run as diverged."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     alpha_min_deg: float = _env_default("alpha_min_deg")
     alpha_max_deg: float = _env_default("alpha_max_deg")
@@ -73,10 +73,8 @@ class Envelope(BaseModel):
         return self
 
 
-class JSBSimConfig(BaseModel):
+class JSBSimConfig(Section):
     """The campaign's ``plant: {kind: jsbsim, ...}`` section (file units: ft, deg)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
 
     kind: Literal["jsbsim"] = "jsbsim"
     model: str = Field(default_factory=lambda: _defaults()["model"])
@@ -457,17 +455,18 @@ class JSBSimPlant(Block):
 def _reason(out: tuple[float, ...], limits: tuple, t_s: float) -> str:
     """Which limit a state broke, in file units (ft, deg, g)."""
     _, _, _, _, h, a, mach, nz = out
-    checks = (
-        ("altitude", h / FT_TO_M, limits[0][0] / FT_TO_M, limits[0][1] / FT_TO_M, " ft"),
-        ("alpha", math.degrees(a), math.degrees(limits[1][0]), math.degrees(limits[1][1]), " deg"),
-        ("Mach", mach, limits[2][0], limits[2][1], ""),
-        ("load factor", nz, limits[3][0], limits[3][1], " g"),
+    checks = (  # name, value, limits and unit in file units; format for the value
+        ("altitude", h / FT_TO_M, limits[0], 1 / FT_TO_M, " ft", ".0f"),
+        ("alpha", math.degrees(a), limits[1], math.degrees(1.0), " deg", ".2f"),
+        ("Mach", mach, limits[2], 1.0, "", ".3f"),
+        ("load factor", nz, limits[3], 1.0, " g", ".2f"),
     )
-    for name, value, lo, hi, unit in checks:
+    for name, value, (lo, hi), scale, unit, fmt in checks:
+        lo, hi = lo * scale, hi * scale
         if value < lo:
-            return f"{name} {value:.3g}{unit} below limit {lo:g}{unit} at t = {t_s:.2f} s"
+            return f"{name} {value:{fmt}}{unit} below limit {lo:g}{unit} at t = {t_s:.2f} s"
         if value > hi:
-            return f"{name} {value:.3g}{unit} above limit {hi:g}{unit} at t = {t_s:.2f} s"
+            return f"{name} {value:{fmt}}{unit} above limit {hi:g}{unit} at t = {t_s:.2f} s"
     names = ("du_m_s", "w_m_s", "q_rad_s", "theta_rad", "h_m", "alpha_rad", "mach", "nz_g")
     bad = [n for n, v in zip(names, out, strict=True) if not math.isfinite(v)]
     return f"non-finite JSBSim state ({', '.join(bad)}) at t = {t_s:.2f} s"
