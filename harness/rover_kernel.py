@@ -66,6 +66,7 @@ P_HOLD = 7  # s: one period of the band's lowest frequency
 N_PAR = 8
 
 TWO_PI = 2.0 * math.pi
+BLOCK = 64  # samples per cache block in the kernel
 
 
 def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -181,49 +182,53 @@ def rover_kernel(
     """
     m = time_s.shape[0]
     n = cmd.shape[1]
-    for j in range(n):
-        sq = det[j, SIG_Q]
-        sp = det[j, SIG_P]
-        hold_s = par[P_HOLD, j]
-        for k in range(m):
-            t = time_s[k]
-            # Command first, so that a p peak at this sample is there for the phase.
-            if detect(sp, t, cmd[k, j], par[P_CMD_DB, j]) != 0 and sp[D_NPK] >= 2.0:
-                pp = abs(sp[D_PK_X] - sp[D_PPK_X])
-                mem[j, M_P_PP] = pp
-                mem[j, M_CMD] = 1.0 if pp >= par[P_CMD_PP, j] else 0.0
-            kind = detect(sq, t, q_rad_s[k, j], par[P_Q_DB, j])
-            if kind != 0 and sq[D_NPK] >= 2.0:
-                qpp = abs(sq[D_PK_X] - sq[D_PPK_X])
-                half_s = sq[D_PK_T] - sq[D_PPK_T]
-                w = math.pi / half_s if half_s > 0.0 else math.inf
-                mem[j, M_Q_PP] = qpp
-                mem[j, M_Q_W] = w
-                mem[j, M_Q_AMP] = 1.0 if qpp >= par[P_Q_PP, j] else 0.0
-                inside = par[P_W_MIN, j] <= w <= par[P_W_MAX, j]
-                mem[j, M_FREQ] = 1.0 if inside else 0.0
-                tp_same = sp[D_MAX_T] if kind > 0 else sp[D_MIN_T]
-                lag_s = sq[D_PK_T] - tp_same
-                # A p peak more than one period away belongs to another oscillation.
-                if not math.isnan(lag_s) and abs(lag_s) * w <= TWO_PI:
-                    x = w * lag_s
-                    lag = x - TWO_PI * math.floor(x / TWO_PI)
-                    if lag >= TWO_PI:
-                        lag = 0.0
-                    mem[j, M_PHASE_RAD] = lag
-                    mem[j, M_PHASE] = 1.0 if lag >= par[P_PHASE, j] else 0.0
-                else:
-                    mem[j, M_PHASE_RAD] = math.nan
+    # Blocks of samples, then members, then the samples of the block: the rows of a
+    # block stay in cache while each member walks down its column.
+    for k0 in range(0, m, BLOCK):
+        k1 = min(k0 + BLOCK, m)
+        for j in range(n):
+            sq = det[j, SIG_Q]
+            sp = det[j, SIG_P]
+            hold_s = par[P_HOLD, j]
+            for k in range(k0, k1):
+                t = time_s[k]
+                # Command first, so that a p peak at this sample is there for the phase.
+                if detect(sp, t, cmd[k, j], par[P_CMD_DB, j]) != 0 and sp[D_NPK] >= 2.0:
+                    pp = abs(sp[D_PK_X] - sp[D_PPK_X])
+                    mem[j, M_P_PP] = pp
+                    mem[j, M_CMD] = 1.0 if pp >= par[P_CMD_PP, j] else 0.0
+                kind = detect(sq, t, q_rad_s[k, j], par[P_Q_DB, j])
+                if kind != 0 and sq[D_NPK] >= 2.0:
+                    qpp = abs(sq[D_PK_X] - sq[D_PPK_X])
+                    half_s = sq[D_PK_T] - sq[D_PPK_T]
+                    w = math.pi / half_s if half_s > 0.0 else math.inf
+                    mem[j, M_Q_PP] = qpp
+                    mem[j, M_Q_W] = w
+                    mem[j, M_Q_AMP] = 1.0 if qpp >= par[P_Q_PP, j] else 0.0
+                    inside = par[P_W_MIN, j] <= w <= par[P_W_MAX, j]
+                    mem[j, M_FREQ] = 1.0 if inside else 0.0
+                    tp_same = sp[D_MAX_T] if kind > 0 else sp[D_MIN_T]
+                    lag_s = sq[D_PK_T] - tp_same
+                    # A p peak more than one period away belongs to another oscillation.
+                    if not math.isnan(lag_s) and abs(lag_s) * w <= TWO_PI:
+                        x = w * lag_s
+                        lag = x - TWO_PI * math.floor(x / TWO_PI)
+                        if lag >= TWO_PI:
+                            lag = 0.0
+                        mem[j, M_PHASE_RAD] = lag
+                        mem[j, M_PHASE] = 1.0 if lag >= par[P_PHASE, j] else 0.0
+                    else:
+                        mem[j, M_PHASE_RAD] = math.nan
+                        mem[j, M_PHASE] = 0.0
+                if t - sq[D_CONF_T] > hold_s:
+                    mem[j, M_Q_AMP] = 0.0
+                    mem[j, M_FREQ] = 0.0
                     mem[j, M_PHASE] = 0.0
-            if t - sq[D_CONF_T] > hold_s:
-                mem[j, M_Q_AMP] = 0.0
-                mem[j, M_FREQ] = 0.0
-                mem[j, M_PHASE] = 0.0
-            if t - sp[D_CONF_T] > hold_s:
-                mem[j, M_CMD] = 0.0
-            on = True
-            for f in range(4):
-                v = mem[j, f] > 0.0
-                flags[k, f, j] = v
-                on = on and v
-            flags[k, 4, j] = on
+                if t - sp[D_CONF_T] > hold_s:
+                    mem[j, M_CMD] = 0.0
+                on = True
+                for f in range(4):
+                    v = mem[j, f] > 0.0
+                    flags[k, f, j] = v
+                    on = on and v
+                flags[k, 4, j] = on
