@@ -22,6 +22,7 @@ from rerun.chunk import RrdReader
 from harness.blueprint import KINDS, default_blueprint
 from harness.core import Record
 from harness.errors import UserError
+from harness.rover import FLAG_NAMES, summarize
 
 TIMELINE = "sim_time"
 _RAD_TO_DEG = 180.0 / np.pi
@@ -58,7 +59,12 @@ CHANNELS: dict[str, Channel] = {
     "y_ref_m": Channel("piezo/y_ref", _M_TO_UM, "µm"),
     "y_m": Channel("piezo/y", _M_TO_UM, "µm"),
     "y_meas_m": Channel("piezo/y_meas", _M_TO_UM, "µm"),
+    "yd_dot_m_s": Channel("piezo/y_ref_rate", _M_TO_UM, "µm/s"),
     "v_volt": Channel("drive/v", 1.0, "V"),
+    "u_m": Channel("ismc/u", _M_TO_UM, "µm"),
+    "s_m": Channel("ismc/s", _M_TO_UM, "µm"),
+    "e_m": Channel("ismc/e", _M_TO_UM, "µm"),
+    "pitch_cmd_rad": Channel("lqr/pitch_cmd", _RAD_TO_DEG, "deg"),
 }
 # Spellings other blocks may use for the same signal.
 ALIASES: dict[str, str] = {
@@ -68,13 +74,14 @@ ALIASES: dict[str, str] = {
     "delta_e_cmd_rad": "elevator_cmd_rad",
     "delta_e_rad": "elevator_rad",
     "elevator_pos_rad": "elevator_rad",
+    "yd_m": "y_ref_m",
     "y_ref": "y_ref_m",
     "y_meas": "y_meas_m",
     "v_v": "v_volt",
     "u_volt": "v_volt",
 }
 _GAIN = re.compile(r"^kx_(\d+)$")
-ROVER_FLAGS = ("q_amp", "freq", "cmd_amp", "phase", "pio")
+ROVER_FLAGS = (*FLAG_NAMES, "pio")
 _SKIPPED = {"time_s", "t_s"}
 
 
@@ -99,6 +106,7 @@ def write_recording(
     status: str,
     reason: str | None,
     kind: str = "aircraft",
+    stride_ticks: int = 1,
 ) -> Path:
     """Write one run to an ``.rrd`` file, headless, with the default layout stored in it.
 
@@ -119,6 +127,10 @@ def write_recording(
         Outcome of the run, stored at ``run/status``.
     kind : {"aircraft", "piezo"}
         Chooses the derived entities (3D attitude or displacement error) and the layout.
+    stride_ticks : int
+        Log every ``stride_ticks``-th tick (1: all) plus always the last valid one. The
+        cost of a recording is proportional to the ticks logged; PIO events always come
+        from every tick.
 
     Returns
     -------
@@ -130,33 +142,43 @@ def write_recording(
     n_members = record.data.shape[2]
     if not 0 <= member < n_members:
         raise UserError(f"member {member} is out of range; the record has {n_members}")
+    if not (isinstance(stride_ticks, int) and stride_ticks >= 1):
+        raise UserError(f"stride_ticks must be a whole number >= 1, got {stride_ticks!r}")
     n = int(record.n_valid[member])
     flags = _checked_flags(rover_flags, n)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+
+    ticks = np.arange(0, n, stride_ticks)
+    if n and ticks[-1] != n - 1:
+        ticks = np.append(ticks, n - 1)  # a run always ends on its last valid tick
+    time_s = ticks * record.dt_s
+    values = record.data[ticks, :, member]
+    bus = {s: values[:, i] for i, s in enumerate(record.signals) if s not in _SKIPPED}
+    canonical = {ALIASES.get(s, s): v for s, v in bus.items()}
 
     rec = rr.RecordingStream(
         f"pio_harness_{kind}", recording_id=uuid.uuid4(), send_properties=False
     )
     rec.save(path, default_blueprint=default_blueprint(kind))
     try:
-        time_s = np.arange(n) * record.dt_s
         times = [rr.TimeColumn(TIMELINE, duration=time_s)]
-        values = record.data[:n, :, member]
-        bus = {s: values[:, i] for i, s in enumerate(record.signals) if s not in _SKIPPED}
+        used: set[str] = set()
         for signal, column in bus.items():
             ch = channel(signal)
-            _send_scalars(rec, ch.path, times, column * ch.scale)
+            entity = ch.path if ch.path not in used else f"signals/{signal}"
+            used.add(entity)
+            _send_scalars(rec, entity, times, column * ch.scale)
         if flags is not None:
             for i, name in enumerate(ROVER_FLAGS):
-                _send_scalars(rec, f"rover/{name}", times, flags[:, i].astype(np.float64))
-        canonical = {ALIASES.get(s, s): v for s, v in bus.items()}
+                _send_scalars(rec, f"rover/{name}", times, flags[ticks, i].astype(np.float64))
         if kind == "aircraft" and "theta_rad" in canonical:
             _send_attitude(rec, times, canonical["theta_rad"], canonical.get("h_m"))
         if kind == "piezo" and {"y_ref_m", "y_m"} <= canonical.keys():
             error_um = (canonical["y_ref_m"] - canonical["y_m"]) * _M_TO_UM
             _send_scalars(rec, "piezo/error", times, error_um)
-        _send_events(rec, time_s, flags, record)
+        end_s = float(time_s[-1]) if n else 0.0
+        _send_events(rec, record, flags, status, reason, end_s)
         rec.log("run/params", rr.TextDocument(_params_text(params)), static=True, strict=True)
         rec.log(
             "run/status",
@@ -222,31 +244,28 @@ def _send_attitude(
     )
 
 
-def pio_intervals(pio: np.ndarray, time_s: np.ndarray) -> list[tuple[float, float]]:
-    """``(start_s, end_s)`` of each run of ticks where the PIO flag is set."""
-    if pio.size == 0:
-        return []
-    edges = np.diff(np.concatenate([[0], pio.astype(np.int8), [0]]))
-    starts = np.flatnonzero(edges == 1)
-    ends = np.flatnonzero(edges == -1) - 1
-    return [(float(time_s[a]), float(time_s[b])) for a, b in zip(starts, ends, strict=True)]
-
-
 def _send_events(
-    rec: rr.RecordingStream, time_s: np.ndarray, flags: np.ndarray | None, record: Record
+    rec: rr.RecordingStream,
+    record: Record,
+    flags: np.ndarray | None,
+    status: str,
+    reason: str | None,
+    end_s: float,
 ) -> None:
+    """PIO intervals (as the results table has them) and the end of a failed run."""
     at: list[float] = []
     text: list[str] = []
     level: list[str] = []
-    if flags is not None:
-        for start, end in pio_intervals(flags[:, -1], time_s):
+    if flags is not None and flags.shape[0]:
+        time_s = np.arange(flags.shape[0]) * record.dt_s
+        for start, stop in summarize(time_s, flags).intervals:
             at.append(start)
-            text.append(f"PIO from {start:.3f} s to {end:.3f} s ({end - start:.3f} s)")
+            text.append(f"PIO from {start:.3f} s to {stop:.3f} s ({stop - start:.3f} s)")
             level.append("WARN")
-    if record.failure is not None:
-        end_s = record.failure_time_s if record.failure_time_s is not None else time_s[-1]
-        at.append(float(end_s))
-        text.append(f"run ended at {end_s:.3f} s: {record.failure}")
+    if record.failure is not None or status != "ok":
+        t = record.failure_time_s if record.failure_time_s is not None else end_s
+        at.append(float(t))
+        text.append(f"run ended at {t:.3f} s ({status}): {record.failure or reason or '-'}")
         level.append("ERROR")
     if at:
         rec.send_columns(
@@ -265,7 +284,7 @@ def _status_text(status: str, reason: str | None, record: Record, n: int) -> str
     lines = [f"status: {status}", f"reason: {reason or '-'}"]
     if record.failure is not None:
         lines.append(f"failure: {record.failure} at {record.failure_time_s} s")
-    lines.append(f"samples: {n} of {record.data.shape[0]} at dt {record.dt_s} s")
+    lines.append(f"ticks: {n} valid of {record.data.shape[0]} at dt {record.dt_s} s")
     return "\n".join(lines)
 
 
