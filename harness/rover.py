@@ -23,6 +23,7 @@ from harness.errors import UserError
 FLAG_NAMES = ("q_amp", "freq", "cmd_amp", "phase")
 PIO = len(FLAG_NAMES)  # index of the PIO signal in the flags axis
 Q_UNITS = {"rad/s": 1.0, "deg/s": math.pi / 180.0}
+CMD_SENSES = {"elevator": 1.0, "stick": -1.0}  # stick: positive pulls the nose up
 
 
 class RoverThresholds(pydantic.BaseModel, extra="forbid"):
@@ -304,15 +305,22 @@ def score_file(
     q_col: str = "q_rad_s",
     q_unit: str = "rad/s",
     thresholds: RoverThresholds | None = None,
+    cmd_sense: str = "elevator",
 ) -> RoverScore:
     """ROVER score of a recorded run (CSV or Parquet; time in s, any time steps).
 
     Parameters
     ----------
     q_unit : ``"rad/s"`` or ``"deg/s"``, the unit of the pitch-rate column.
+    cmd_sense : ``"elevator"`` (positive asks for nose-down, the harness's own) or
+        ``"stick"`` (positive pulls the nose up; negated before scoring).
     """
     if q_unit not in Q_UNITS:
         raise UserError(f"q_unit: {q_unit!r} is not allowed; allowed: {', '.join(Q_UNITS)}")
+    if cmd_sense not in CMD_SENSES:
+        raise UserError(
+            f"cmd_sense: {cmd_sense!r} is not allowed; allowed: {', '.join(CMD_SENSES)}"
+        )
     frame = read_table(path)
     missing = [c for c in (time_col, cmd_col, q_col) if c not in frame.columns]
     if missing:
@@ -342,5 +350,6 @@ def score_file(
             f"({t[k + 1]}) follows row {k} ({t[k]})"
         )
     q = columns[q_col] * Q_UNITS[q_unit]
-    t, p, q = check_signals(columns[time_col], columns[cmd_col], q, where=str(path))
+    p = columns[cmd_col] * CMD_SENSES[cmd_sense]
+    t, p, q = check_signals(columns[time_col], p, q, where=str(path))
     return score(t, p, q, thresholds)

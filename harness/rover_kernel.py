@@ -131,8 +131,11 @@ def detect(s: np.ndarray, t: float, x: float, deadband: float) -> int:
 
     A peak is confirmed when the signal has come back from its running extreme by more
     than ``deadband``. Returns +1 when a maximum was confirmed, -1 for a minimum, else 0.
+    Non-finite samples are skipped.
     """
     found = 0
+    if not math.isfinite(x):  # a missing sample (e.g. a diverged member): skip it
+        return found
     if s[D_SEEN] == 0.0:
         s[D_SEEN] = 1.0
         s[D_REF] = x

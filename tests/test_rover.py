@@ -171,6 +171,18 @@ def test_noise_below_the_dead_band_changes_nothing_much() -> None:
     assert score(t, noisy_p, noisy_q, bare).pio_level_pct < clean - 20.0
 
 
+def test_non_finite_samples_are_skipped_by_the_stream() -> None:
+    t, p, q = oscillation()
+    holes = np.zeros(t.shape, dtype=bool)
+    holes[[0, 500, 501, 1700]] = True
+    q_holes = np.where(holes, np.nan, q)
+    stream = RoverStream(RoverThresholds())
+    flags = stream.update(t, np.where(holes, np.inf, p), q_holes)
+    assert float(stream.measurements()["phase_deg"][0]) == pytest.approx(200.0, abs=0.3)
+    keep = t >= 2 * math.pi
+    assert summarize(t[keep], flags[keep]).pio_level_pct == pytest.approx(100.0)
+
+
 def test_non_uniform_time_steps_give_the_same_answer() -> None:
     rng = np.random.default_rng(2)
     t = np.cumsum(rng.uniform(1 / 200, 1 / 60, 3000))
@@ -322,6 +334,12 @@ def test_cli_columns_units_and_thresholds(tmp_path, capsys) -> None:
     assert in_deg["pio_level_pct"] == pytest.approx(score(t, p, q).pio_level_pct, rel=1e-9)
     assert main([*args, "--json", "--threshold", "phase_min_deg=210"]) == 0
     assert json.loads(capsys.readouterr().out)["pio_level_pct"] == 0.0  # lag is 200 deg
+    stick_path = write_run(tmp_path, ".parquet", t=t, stick=-p, q_deg_s=np.degrees(q))
+    stick_args = [stick_path, *args[2:], "--q-unit", "deg/s", "--json"]
+    assert main(["rover", *stick_args, "--cmd-sense", "stick"]) == 0
+    assert json.loads(capsys.readouterr().out) == in_deg
+    assert main(["rover", *stick_args]) == 0  # read as elevator sense: lag 20 deg, no PIO
+    assert json.loads(capsys.readouterr().out)["pio_level_pct"] == 0.0
     assert main([*args, "--q-unit", "deg/s"]) == 0
     text = capsys.readouterr().out
     assert f"PIO level {in_deg['pio_level_pct']:.2f} %" in text

@@ -9,7 +9,7 @@ import json
 import pydantic
 
 from harness.errors import UserError
-from harness.rover import FLAG_NAMES, Q_UNITS, RoverScore, RoverThresholds, score_file
+from harness.rover import CMD_SENSES, FLAG_NAMES, Q_UNITS, RoverScore, RoverThresholds, score_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,6 +32,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--q-col", default="q_rad_s", help="pitch-rate column (q_rad_s)")
     parser.add_argument(
         "--q-unit", default="rad/s", choices=list(Q_UNITS), help="pitch-rate unit (rad/s)"
+    )
+    parser.add_argument(
+        "--cmd-sense",
+        default="elevator",
+        choices=list(CMD_SENSES),
+        help="command sign: elevator (positive = nose-down, default) or stick (nose-up)",
     )
     parser.add_argument(
         "--threshold",
@@ -101,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
         q_col=args.q_col,
         q_unit=args.q_unit,
         thresholds=thresholds,
+        cmd_sense=args.cmd_sense,
     )
     if args.json:
         print(json.dumps(result.to_dict()))
