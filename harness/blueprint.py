@@ -18,8 +18,19 @@ def _run_panels() -> rrb.Container:
     )
 
 
-def aircraft_blueprint() -> rrb.Blueprint:
+def _extra_tabs(groups: set[str] | None) -> list[rrb.TimeSeriesView]:
+    """Secondary time series, only for groups that have data (all when unknown)."""
+    names = {"state": "State", "mrac": "Adaptive gains", "lqr": "LQR", "signals": "Other signals"}
+    return [
+        rrb.TimeSeriesView(origin=g, name=name)
+        for g, name in names.items()
+        if groups is None or g in groups
+    ]
+
+
+def aircraft_blueprint(groups: set[str] | None = None) -> rrb.Blueprint:
     """Pitch tracking, rate, pilot/elevator and ROVER flags beside a 3D attitude view."""
+    tabs = _extra_tabs(groups) or [rrb.TimeSeriesView(origin="signals", name="Other signals")]
     return rrb.Blueprint(
         rrb.Horizontal(
             rrb.Vertical(
@@ -34,11 +45,7 @@ def aircraft_blueprint() -> rrb.Blueprint:
             ),
             rrb.Vertical(
                 rrb.Spatial3DView(origin="world", name="Attitude (θ), altitude change"),
-                rrb.Tabs(
-                    rrb.TimeSeriesView(origin="state", name="State"),
-                    rrb.TimeSeriesView(origin="mrac", name="Adaptive gains"),
-                    rrb.TimeSeriesView(origin="signals", name="Other signals"),
-                ),
+                rrb.Tabs(*tabs),
                 _run_panels(),
             ),
             column_shares=[3, 2],
@@ -47,7 +54,7 @@ def aircraft_blueprint() -> rrb.Blueprint:
     )
 
 
-def piezo_blueprint() -> rrb.Blueprint:
+def piezo_blueprint(groups: set[str] | None = None) -> rrb.Blueprint:
     """Reference vs measured displacement, error, drive voltage and ROVER flags."""
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -64,7 +71,10 @@ def piezo_blueprint() -> rrb.Blueprint:
                 rrb.TimeSeriesView(origin="rover", name="ROVER flags (0/1)"),
             ),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="signals", name="Other signals"),
+                rrb.Tabs(
+                    rrb.TimeSeriesView(origin="ismc", name="ISMC"),
+                    rrb.TimeSeriesView(origin="signals", name="Other signals"),
+                ),
                 _run_panels(),
             ),
             column_shares=[3, 2],
@@ -72,6 +82,10 @@ def piezo_blueprint() -> rrb.Blueprint:
     )
 
 
-def default_blueprint(kind: str) -> rrb.Blueprint:
-    """The layout for a run of ``kind`` (one of ``KINDS``)."""
-    return aircraft_blueprint() if kind == "aircraft" else piezo_blueprint()
+def default_blueprint(kind: str, groups: set[str] | None = None) -> rrb.Blueprint:
+    """The layout for a run of ``kind`` (one of ``KINDS``).
+
+    ``groups`` are the top-level entity names that hold data (``state``, ``mrac``...);
+    secondary views of absent groups are left out so no panel opens empty.
+    """
+    return aircraft_blueprint(groups) if kind == "aircraft" else piezo_blueprint(groups)

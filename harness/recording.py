@@ -160,7 +160,8 @@ def write_recording(
     rec = rr.RecordingStream(
         f"pio_harness_{kind}", recording_id=uuid.uuid4(), send_properties=False
     )
-    rec.save(path, default_blueprint=default_blueprint(kind))
+    groups = {channel(signal).path.split("/")[0] for signal in bus}
+    rec.save(path, default_blueprint=default_blueprint(kind, groups))
     try:
         times = [rr.TimeColumn(TIMELINE, duration=time_s)]
         used: set[str] = set()
@@ -304,6 +305,7 @@ class RecordingData:
     entities: set[str] = field(default_factory=set)
     application_id: str = ""
     n_blueprints: int = 0
+    view_names: list[str] = field(default_factory=list)  # of the stored default layout
 
 
 def read_recording(path: str | Path) -> RecordingData:
@@ -316,7 +318,7 @@ def read_recording(path: str | Path) -> RecordingData:
     if not recordings:
         raise UserError(f"{path} holds no recording (is it an .rrd file written by harness?)")
     parts: dict[tuple[str, str], list[tuple[np.ndarray | None, Any]]] = {}
-    for chunk in reader.stream(store=recordings[0]).to_chunks():
+    for chunk in store_chunks(reader, recordings[0]):
         batch = chunk.to_record_batch()
         entity = chunk.entity_path.lstrip("/")
         names = batch.schema.names
@@ -328,7 +330,14 @@ def read_recording(path: str | Path) -> RecordingData:
             if ":" in name:
                 parts.setdefault((entity, name), []).append((t, batch.column(names.index(name))))
     out = RecordingData(application_id=recordings[0].application_id)
-    out.n_blueprints = len(reader.blueprints())
+    blueprints = reader.blueprints()
+    out.n_blueprints = len(blueprints)
+    for store in blueprints:
+        for chunk in store_chunks(reader, store):
+            batch = chunk.to_record_batch()
+            if "ViewBlueprint:display_name" in batch.schema.names:
+                names = batch.column(batch.schema.names.index("ViewBlueprint:display_name"))
+                out.view_names.extend(names.flatten().to_pylist())
     for (entity, component), pieces in parts.items():
         out.entities.add(entity)
         t = _concat_time([p[0] for p in pieces])
@@ -350,6 +359,11 @@ def read_recording(path: str | Path) -> RecordingData:
     return out
 
 
+def store_chunks(reader: RrdReader, store: Any) -> list[Any]:
+    """All chunks of one store (recording or blueprint) of an ``.rrd`` file."""
+    return reader.stream(store=store).to_chunks()
+
+
 def _concat_time(times: list[np.ndarray | None]) -> np.ndarray | None:
     if any(t is None for t in times):
         return None
@@ -362,3 +376,9 @@ def _flat_numbers(columns: list[pa.Array]) -> np.ndarray:
     while pa.types.is_fixed_size_list(flat[0].type):
         flat = [c.flatten() for c in flat]
     return np.concatenate([c.to_numpy(zero_copy_only=False) for c in flat])
+
+
+def guess_kind(signals: list[str]) -> str:
+    """``piezo`` for a record with piezo displacement signals, else ``aircraft``."""
+    names = {ALIASES.get(s, s) for s in signals}
+    return "piezo" if {"y_m", "y_ref_m"} & names and "theta_rad" not in names else "aircraft"

@@ -1,0 +1,121 @@
+"""``harness replay OUT RUN_ID`` and ``harness record OUT RUN_ID``: Rerun recordings.
+
+``replay`` opens ``OUT/recordings/<RUN_ID>.rrd`` in the Rerun viewer when one can be
+started (a display and the ``rerun`` binary), otherwise prints how to open it.
+``record`` re-flies one finished run of the results store and writes that file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import difflib
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+from harness.errors import UserError
+
+RECORDINGS_DIR = "recordings"
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the ``replay`` and ``record`` parsers."""
+    replay = subparsers.add_parser(
+        "replay",
+        help="open a run's Rerun recording (or print how to open it)",
+        description="Open OUT/recordings/RUN_ID.rrd in the Rerun viewer.",
+    )
+    replay.add_argument("out", help="campaign output directory")
+    replay.add_argument("run_id", help="run id (file name in OUT/recordings without .rrd)")
+    replay.add_argument(
+        "--print-only", action="store_true", help="only print the path and the command"
+    )
+    replay.set_defaults(func=run)
+    record = subparsers.add_parser(
+        "record",
+        help="re-fly one finished run and write its Rerun recording",
+        description="Re-fly RUN_ID from OUT's results and write OUT/recordings/RUN_ID.rrd.",
+    )
+    record.add_argument("out", help="campaign output directory")
+    record.add_argument("run_id", help="run id as in the results table")
+    record.add_argument(
+        "--stride-ticks", type=int, default=1, help="log every n-th tick (1: every tick)"
+    )
+    record.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Dispatch on the sub-command name."""
+    return record_run(args) if args.command == "record" else replay_run(args)
+
+
+def recording_path(out: str | Path, run_id: str) -> Path:
+    """Where the recording of ``run_id`` lives in an output directory."""
+    return Path(out) / RECORDINGS_DIR / f"{run_id}.rrd"
+
+
+def viewer_binary() -> str | None:
+    """The ``rerun`` viewer next to this Python, else on PATH."""
+    beside = Path(sys.executable).with_name("rerun")
+    if beside.is_file() and os.access(beside, os.X_OK):
+        return str(beside)
+    return shutil.which("rerun")
+
+
+def replay_run(args: argparse.Namespace) -> int:
+    path = recording_path(args.out, args.run_id)
+    if not path.is_file():
+        raise UserError(_missing(path, args.run_id))
+    binary = viewer_binary()
+    display = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    if args.print_only or not (binary and display):
+        why = "no display" if not display else "no rerun binary"
+        if args.print_only:
+            why = "--print-only"
+        print(f"recording: {path}")
+        print(f"viewer not started ({why}); open it with:\n  rerun {path}")
+        return 0
+    # Detached: the viewer outlives this command.
+    subprocess.Popen([binary, str(path)], start_new_session=True)
+    print(f"opened {path} in the Rerun viewer")
+    return 0
+
+
+def _missing(path: Path, run_id: str) -> str:
+    folder = path.parent
+    if not folder.is_dir():
+        return f"{folder} does not exist: no recordings in {folder.parent}"
+    ids = sorted(p.stem for p in folder.glob("*.rrd"))
+    close = difflib.get_close_matches(run_id, ids, n=3)
+    hint = f"; did you mean {', '.join(close)}?" if close else ""
+    shown = ", ".join(ids[:10]) + (" ..." if len(ids) > 10 else "")
+    return f"no recording {path} for run {run_id!r}{hint} (recordings: {shown or 'none'})"
+
+
+def record_run(args: argparse.Namespace) -> int:
+    try:
+        from harness.runner import fly
+        from harness.store import ResultsStore
+    except ImportError as exc:
+        raise UserError(f"record needs the results store and runner: {exc}") from exc
+    from harness.recording import guess_kind, write_recording
+
+    spec = ResultsStore(args.out).spec(args.run_id)
+    outcome = fly(spec)
+    if outcome.record is None:
+        raise UserError(f"run {args.run_id} failed before flying: {outcome.row.get('reason')}")
+    row = dict(outcome.row)
+    path = write_recording(
+        recording_path(args.out, args.run_id),
+        outcome.record,
+        rover_flags=outcome.rover_flags,
+        params={k: v for k, v in row.items() if k not in ("status", "reason")},
+        status=str(row.get("status", "ok")),
+        reason=row.get("reason") or None,
+        kind=guess_kind(outcome.record.signals),
+        stride_ticks=args.stride_ticks,
+    )
+    print(f"recording: {path}\nopen it with: harness replay {args.out} {args.run_id}")
+    return 0
