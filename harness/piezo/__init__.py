@@ -1,0 +1,1 @@
+"""Piezo stage (Shen et al.): PI hysteresis, plant, integral sliding mode, experiments."""
