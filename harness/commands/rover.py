@@ -19,7 +19,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "rover",
         help="ROVER PIO level of a recorded run (CSV or Parquet)",
         description=(
-            "Score a recorded run with ROVER: PIO level (%% of run time), the share of "
+            "Score a recorded run with ROVER: PIO level (% of run time), the share of "
             "time each flag was on, and the PIO intervals."
         ),
     )
