@@ -72,7 +72,7 @@ class Actuator(Block):
         self.lo_rad, self.hi_rad = centre_rad - limit, centre_rad + limit
         self.centre_rad = float(centre_rad)
 
-    def reset(self, rng: np.random.Generator) -> ActuatorState:
+    def reset(self, rngs: list[np.random.Generator]) -> ActuatorState:
         return ActuatorState(pos_rad=np.full(self.n, self.centre_rad))
 
     def initial_output(self, state: ActuatorState, y: np.ndarray) -> None:

@@ -5,8 +5,8 @@ one structure but may differ in parameters. A single run is a batch of one, so t
 one-run loop and the batch engine are the same code.
 
 Signals live on a *bus*, a ``(n_signals, n)`` float64 array holding the value of every
-signal at the current tick. A block reads its ``inputs`` (gathered rows of the bus) and
-writes its ``outputs`` (a contiguous slice of the bus, so writing is free).
+signal at the current tick. A block reads its ``inputs`` as a tuple of row views of the
+bus and writes its ``outputs`` into a contiguous slice of it: no copies per tick.
 
 Two kinds of block, as in Drake and python-control:
 
@@ -17,8 +17,9 @@ Two kinds of block, as in Drake and python-control:
   ``y_{k+1}``.
 
 A tick runs the feedthrough blocks in dependency order, records the bus (all signals
-consistent at tick ``k``), then steps the state blocks on inputs gathered before any of
-them wrote. An algebraic loop among feedthrough blocks is refused at wiring time.
+consistent at tick ``k``), then steps the state blocks, readers before writers, so each
+sees its inputs at tick ``k``. An algebraic loop among feedthrough blocks is refused at
+wiring time.
 Time is ``t = k * dt`` on an integer tick, never an accumulated float.
 """
 
@@ -52,8 +53,12 @@ class Block(ABC):
     n: int = 1
 
     @abstractmethod
-    def reset(self, rng: np.random.Generator) -> Any:
-        """Return a fresh state for all members."""
+    def reset(self, rngs: list[np.random.Generator]) -> Any:
+        """Return a fresh state for all members.
+
+        ``rngs`` holds one generator per member, drawn from that member's own seed, so a
+        run's random numbers do not depend on which batch it was flown in.
+        """
 
     def initial_output(self, state: Any, y: np.ndarray) -> None:
         """Write ``y_0`` into ``y`` (state blocks only)."""
@@ -69,8 +74,8 @@ class Block(ABC):
             Tick index; time is ``k * dt``.
         state : Any
             The object returned by ``reset``; updated in place.
-        u : ndarray, shape (len(inputs), n)
-            Input values at tick ``k``. Read only.
+        u : tuple of ndarray, each shape (n,)
+            Input values at tick ``k``, one row view of the bus per input. Read only.
         y : ndarray, shape (len(outputs), n)
             Output rows of the bus, written in place (``y_k`` for feedthrough blocks,
             ``y_{k+1}`` for state blocks).
@@ -173,67 +178,52 @@ class Simulation:
         self.direct = _topological(
             [b for b in blocks if b.feedthrough], {s: b for b in blocks for s in b.outputs}
         )
-        self.stateful = [b for b in blocks if not b.feedthrough]
+        self.stateful = _readers_first([b for b in blocks if not b.feedthrough])
         self.blocks = blocks
 
-    def run(
-        self,
-        n_ticks: int,
-        rng: np.random.Generator | None = None,
-        stop: Any = None,
-    ) -> Record:
+    def run(self, n_ticks: int, seeds: list[int] | None = None) -> Record:
         """Fly ``n_ticks`` ticks and return the record.
 
         Parameters
         ----------
         n_ticks : int
             Number of ticks (samples) recorded; the run covers ``n_ticks * dt_s``.
-        rng : Generator, optional
-            Source of randomness handed to every block's ``reset``.
-        stop : callable, optional
-            ``stop(k, bus) -> bool array (n,)``: members that must stop at tick ``k``
-            (for example on leaving the envelope). A stopped member keeps its last
-            values; ``Record.n_valid`` tells where it ended.
+        seeds : list of int, optional
+            One seed per member (default 0). Block ``i`` of member ``j`` draws from
+            ``SeedSequence([seeds[j], i])``, so streams are independent between blocks
+            and do not depend on which batch a member is flown in.
         """
-        rng = rng if rng is not None else np.random.default_rng(0)
+        seeds = list(seeds) if seeds is not None else [0] * self.n
+        if len(seeds) != self.n:
+            raise WiringError(f"{len(seeds)} seeds for {self.n} members")
         bus = np.zeros((len(self.signals), self.n))
         data = np.empty((n_ticks, len(self.signals), self.n))
-        n_valid = np.full(self.n, n_ticks, dtype=np.int64)
-        states = {id(b): b.reset(rng) for b in self.blocks}
+        states = {
+            id(b): b.reset([np.random.default_rng([seed, i]) for seed in seeds])
+            for i, b in enumerate(self.blocks)
+        }
         for b in self.stateful:
             b.initial_output(states[id(b)], bus[self._slices[id(b)]])
 
-        direct = [
-            (b.step, states[id(b)], self._inputs[id(b)], bus[self._slices[id(b)]])
-            for b in self.direct
-        ]
-        stateful = [
-            (b.step, states[id(b)], self._inputs[id(b)], bus[self._slices[id(b)]])
-            for b in self.stateful
-        ]
-        alive = np.ones(self.n, dtype=bool)
-        take = np.take
+        def bound(b: Block) -> tuple[Any, Any, tuple[np.ndarray, ...], np.ndarray]:
+            rows = tuple(bus[i] for i in self._inputs[id(b)])
+            return b.step, states[id(b)], rows, bus[self._slices[id(b)]]
+
+        direct = [bound(b) for b in self.direct]
+        stateful = [bound(b) for b in self.stateful]
         k = last = -1
         try:
             for k in range(n_ticks):
-                for step, state, idx, y in direct:
-                    step(k, state, take(bus, idx, axis=0), y)
+                for step, state, u, y in direct:
+                    step(k, state, u, y)
                 data[k] = bus
                 last = k
-                if stop is not None:
-                    ended = alive & stop(k, bus)
-                    if ended.any():
-                        n_valid[ended] = k + 1
-                        alive &= ~ended
-                        if not alive.any():
-                            break
-                gathered = [take(bus, idx, axis=0) for _, _, idx, _ in stateful]
-                for (step, state, _, y), u in zip(stateful, gathered, strict=True):
+                for step, state, u, y in stateful:
                     step(k, state, u, y)
         except Diverged as exc:
-            n_valid = np.minimum(n_valid, last + 1)
+            n_valid = np.full(self.n, last + 1, dtype=np.int64)
             return Record(self.dt_s, list(self.signals), data, n_valid, exc.reason, k * self.dt_s)
-        return Record(self.dt_s, list(self.signals), data, n_valid)
+        return Record(self.dt_s, list(self.signals), data)
 
 
 def _topological(blocks: list[Block], writer: dict[str, Block]) -> list[Block]:
@@ -254,4 +244,28 @@ def _topological(blocks: list[Block], writer: dict[str, Block]) -> list[Block]:
             ordered.append(b)
             done.add(id(b))
             del pending[id(b)]
+    return ordered
+
+
+def _readers_first(blocks: list[Block]) -> list[Block]:
+    """Order state blocks so that a block reading another's output steps before it.
+
+    A state block writes ``y_{k+1}``; whoever reads it must have stepped on ``y_k``
+    already. A cycle among state blocks would need copies; it is refused.
+    """
+    writer = {s: b for b in blocks for s in b.outputs}
+    pending = list(blocks)
+    ordered: list[Block] = []
+    while pending:
+        # ready: no pending block (other than itself) reads what it writes
+        ready = [
+            b
+            for b in pending
+            if not any(r is not b and any(writer.get(s) is b for s in r.inputs) for r in pending)
+        ]
+        if not ready:
+            names = sorted(type(b).__name__ for b in pending)
+            raise WiringError(f"state blocks read each other in a cycle: {names}")
+        ordered.extend(ready)
+        pending = [b for b in pending if b not in ready]
     return ordered

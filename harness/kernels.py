@@ -7,8 +7,8 @@ from numba import njit
 
 
 @njit(cache=True)
-def state_space_step(Ad, Bd, x, u, y, out_rows):  # noqa: N803 - matrix names
-    """``x <- Ad x + Bd u`` per member, then ``y[out_rows[i]] = x[i]``.
+def state_space_step(Ad, Bd, x, u, u_offset, y, out_rows):
+    """``x <- Ad x + Bd (u - u_offset)`` per member, then ``y[r] = x[out_rows[r]]``.
 
     Ad (n, m, m), Bd (n, m), x (n, m), u (n,), y (n_out, n).
     """
@@ -16,7 +16,7 @@ def state_space_step(Ad, Bd, x, u, y, out_rows):  # noqa: N803 - matrix names
     tmp = np.empty(m)
     for j in range(n):
         for i in range(m):
-            s = Bd[j, i] * u[j]
+            s = Bd[j, i] * (u[j] - u_offset)
             for c in range(m):
                 s += Ad[j, i, c] * x[j, c]
             tmp[i] = s

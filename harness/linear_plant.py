@@ -47,11 +47,11 @@ class LinearPlant(Block):
         self.elevator_trim_rad = float(elevator_trim_rad)
         self._rows = np.arange(4)
 
-    def reset(self, rng: np.random.Generator) -> LinearState:
+    def reset(self, rngs: list[np.random.Generator]) -> LinearState:
         return LinearState(x=np.zeros((self.n, 4)))
 
     def initial_output(self, state: LinearState, y: np.ndarray) -> None:
         y[:] = state.x.T
 
     def step(self, k: int, state: LinearState, u: np.ndarray, y: np.ndarray) -> None:
-        state_space_step(self.Ad, self.Bd, state.x, u[0] - self.elevator_trim_rad, y, self._rows)
+        state_space_step(self.Ad, self.Bd, state.x, u[0], self.elevator_trim_rad, y, self._rows)

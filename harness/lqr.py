@@ -78,16 +78,14 @@ def design_servo(model: LinearModel, config: LQRConfig) -> Servo:
 
 
 @njit(cache=True)
-def _servo_step(dt, K_x, K_z, k_stick, trim, track, z, u, y):  # noqa: N803
+def _servo_step(dt, K_x, K_z, k_stick, trim, track, z, p, du, w, q, theta, y):
     for j in range(z.shape[0]):
-        r = -k_stick[j] * u[0, j]
-        de = trim
-        for i in range(4):
-            de -= K_x[j, i] * u[1 + i, j]
-        de -= K_z[j] * z[j]
+        r = -k_stick[j] * p[j]
+        de = trim - K_x[j, 0] * du[j] - K_x[j, 1] * w[j] - K_x[j, 2] * q[j]
+        de -= K_x[j, 3] * theta[j] + K_z[j] * z[j]
         y[0, j] = r
         y[1, j] = de
-        z[j] += dt * (r - u[1 + track, j])
+        z[j] += dt * (r - (theta[j] if track == 3 else q[j]))
 
 
 class ServoBlock(Block):
@@ -111,11 +109,11 @@ class ServoBlock(Block):
         self.k_stick_rad = np.radians(k_stick_deg)
         self.dt_s, self.trim_rad = dt_s, trim_rad
 
-    def reset(self, rng: np.random.Generator) -> np.ndarray:
+    def reset(self, rngs: list[np.random.Generator]) -> np.ndarray:
         return np.zeros(self.n)
 
     def step(self, k: int, state: np.ndarray, u: np.ndarray, y: np.ndarray) -> None:
         _servo_step(
             self.dt_s, self.K_x, self.K_z, self.k_stick_rad, self.trim_rad, self.track,
-            state, u, y,
+            state, *u, y,
         )  # fmt: skip

@@ -22,7 +22,9 @@ class TaskConfig(Section):
     """Campaign section ``task:``. ``holds`` are ``[time_s, theta_deg]`` pairs: the
     command jumps to ``theta_deg`` at ``time_s`` and holds it."""
 
-    holds: list[tuple[float, float]] = Field(default_factory=lambda: list(map(tuple, DEFAULT_HOLDS)))
+    holds: list[tuple[float, float]] = Field(
+        default_factory=lambda: list(map(tuple, DEFAULT_HOLDS))
+    )
     sines: list[Sine] = Field(default_factory=list)
 
     @field_validator("holds")
@@ -57,9 +59,11 @@ class TaskSource(Block):
         self.n = len(tasks)
         self.tasks, self.dt_s, self.n_ticks = tasks, dt_s, n_ticks
 
-    def reset(self, rng: np.random.Generator) -> np.ndarray:
+    def reset(self, rngs: list[np.random.Generator]) -> np.ndarray:
         time_s = np.arange(self.n_ticks) * self.dt_s
-        return np.stack([t.theta_cmd_rad(time_s, rng) for t in self.tasks], axis=1)
+        return np.stack(
+            [t.theta_cmd_rad(time_s, rng) for t, rng in zip(self.tasks, rngs, strict=True)], axis=1
+        )
 
     def step(self, k: int, state: np.ndarray, u: np.ndarray, y: np.ndarray) -> None:
         y[0] = state[k]

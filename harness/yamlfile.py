@@ -101,33 +101,38 @@ def format_error(
     model: type[BaseModel],
     prefix: Path_ = (),
 ) -> str:
-    """One message per error: file, line, dotted key, what is wrong and what is allowed."""
-    messages = []
+    """One line per error: file, line, dotted key, what is wrong and what is allowed."""
+    out = []
     for err in exc.errors():
-        loc = tuple(p for p in err["loc"] if not _is_tag(model, err["loc"], p))
+        loc, msg = describe_error(err, model)
         key = ".".join(str(p) for p in loc)
-        line = line_of(lines, (*prefix, *loc))
-        msg = err["msg"].removeprefix("Value error, ")
-        if err["type"] == "extra_forbidden":
-            allowed = allowed_keys(model, tuple(err["loc"][:-1]))
-            near = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
-            msg = f"unknown key {loc[-1]!r}"
-            if near:
-                msg += f" (did you mean {near[0]!r}?)"
-            if allowed:
-                msg += f"; allowed: {', '.join(allowed)}"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        elif "input" in err and err["type"] not in ("value_error", "assertion_error"):
-            msg += f" (got {err['input']!r})"
-        messages.append(f"{location(file, line, key)}: {msg}")
-    return "\n".join(messages)
+        out.append(f"{location(file, line_of(lines, (*prefix, *loc)), key)}: {msg}")
+    return "\n".join(out)
 
 
-def _is_tag(model: type[BaseModel], loc: tuple[Any, ...], part: Any) -> bool:
+def describe_error(err: dict[str, Any], model: type[BaseModel]) -> tuple[Path_, str]:
+    """The key path (union tags dropped) and a message with the allowed keys or values."""
+    raw = tuple(err["loc"])
+    loc = tuple(p for i, p in enumerate(raw) if not _is_tag(model, raw[:i]))
+    msg = err["msg"].removeprefix("Value error, ")
+    if err["type"] == "extra_forbidden":
+        allowed = allowed_keys(model, raw[:-1])
+        near = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        msg = f"unknown key {loc[-1]!r}"
+        if near:
+            msg += f" (did you mean {near[0]!r}?)"
+        if allowed:
+            msg += f"; allowed: {', '.join(allowed)}"
+    elif err["type"] == "missing":
+        msg = "required key is missing"
+    elif "input" in err and err["type"] not in ("value_error", "assertion_error"):
+        msg += f" (got {err['input']!r})"
+    return loc, msg
+
+
+def _is_tag(model: type[BaseModel], parent_loc: tuple[Any, ...]) -> bool:
     """Discriminated unions add the tag to the error location: drop it."""
-    i = loc.index(part)
-    parent = model
-    for p in loc[:i]:
+    parent: Any = model
+    for p in parent_loc:
         parent = _child(parent, p)
     return isinstance(parent, list)

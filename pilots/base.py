@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 from numba import njit
-from harness.config import Section
 
+from harness.config import Section
 from harness.core import Block
 from harness.errors import UserError
 
@@ -38,7 +38,6 @@ PILOT_MODELS: dict[str, type[PilotModel]] = {}
 
 class PilotModel(Section):
     """Coefficients of a pilot model's rational part; subclasses add fields."""
-
 
     def transfer_function(self) -> tuple[list[float], list[float]]:
         """``(num, den)`` of the rational part, highest power of s first."""
@@ -151,7 +150,7 @@ class PilotBlock(Block):
         self.D = np.array([p.D for p in pilots])
         self.delay = np.array([p.delay for p in pilots], dtype=np.int64)
 
-    def reset(self, rng: np.random.Generator) -> PilotState:
+    def reset(self, rngs: list[np.random.Generator]) -> PilotState:
         return PilotState(
             x=np.zeros((self.n, self.A.shape[1])),
             fifo=np.zeros((self.n, int(self.delay.max()) + 1)),

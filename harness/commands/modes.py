@@ -1,0 +1,71 @@
+"""``harness modes b747-etkin [--set Cmq=-15 ...] [--json]``: A, B and the modes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from harness.errors import UserError
+from harness.linear747 import AIRCRAFT_MODELS, build_model, modes
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("modes", help="state matrices and modes of a linear aircraft model")
+    p.add_argument("model", help=f"one of {', '.join(AIRCRAFT_MODELS)}, or jsbsim:B747")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a derivative, e.g. Cmq=-15")  # fmt: skip
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def parse_overrides(items: list[str]) -> dict[str, float]:
+    """``["Cmq=-15"]`` to ``{"Cmq": -15.0}``; a clear error otherwise."""
+    out: dict[str, float] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise UserError(f"--set {item!r}: expected NAME=NUMBER, e.g. Cmq=-15") from None
+        if not np.isfinite(out[name.strip()]):
+            raise UserError(f"--set {item!r}: the value must be finite")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.model.startswith("jsbsim:"):
+        from harness.jsbsim_modes import jsbsim_report
+
+        return jsbsim_report(args.model.removeprefix("jsbsim:"), as_json=args.json)
+    model = build_model(args.model, **parse_overrides(args.set))
+    found = modes(model.A)
+    if args.json:
+        eig = np.linalg.eigvals(model.A)
+        print(json.dumps({
+            "model": args.model,
+            "A": model.A.tolist(),
+            "B": model.B.tolist(),
+            "eigenvalues": [[float(e.real), float(e.imag)] for e in eig],
+            "modes": found,
+        }))  # fmt: skip
+        return 0
+    np.set_printoptions(precision=5, suppress=False, linewidth=110)
+    print(f"{args.model}: states [du m/s, w m/s, q rad/s, theta rad], input elevator rad")
+    print("A =", model.A, sep="\n")
+    print("B =", model.B, sep="\n")
+    print(format_modes(found))
+    return 0
+
+
+def format_modes(found: list[dict]) -> str:
+    lines = [f"{'mode':<14}{'eigenvalue':>26}{'wn rad/s':>11}{'zeta':>9}{'period s':>10}"]
+    for m in found:
+        re, im = m["eigenvalue"]
+        period = f"{m['period_s']:.2f}" if m["period_s"] else "-"
+        lines.append(f"{m['name']:<14}{f'{re:.5g} ± {im:.5g}j':>26}{m['wn_rad_s']:>11.4f}"
+                     f"{m['zeta']:>9.4f}{period:>10}")  # fmt: skip
+    return "\n".join(lines)

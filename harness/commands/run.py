@@ -1,0 +1,32 @@
+"""``harness run FILE.yaml [--out DIR]``: fly a campaign into a results store."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness.campaign import load_campaign
+from harness.execute import Options, run_campaign
+from harness.summary import print_summary
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="fly every run of a campaign file")
+    p.add_argument("campaign", type=Path, help="campaign YAML file")
+    p.add_argument("--out", type=Path, help="results directory (default: out/<campaign name>)")
+    p.add_argument("--workers", type=int, default=0, help="local processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="Dask scheduler address, or local:N")
+    p.add_argument("--fresh", action="store_true", help="discard stored results and start over")
+    p.add_argument("--yes", action="store_true", help="run even if above the file's max_runs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    campaign = load_campaign(args.campaign)
+    out = args.out or Path("out") / campaign.name
+    options = Options(out=out, workers=args.workers, dask=args.dask, fresh=args.fresh,
+                      yes=args.yes, progress=not args.quiet)  # fmt: skip
+    table = run_campaign(campaign, options)
+    print_summary(table, out)
+    return 0

@@ -1,0 +1,188 @@
+"""Fly run specs (batched where the plant allows) and turn records into result rows."""
+
+from __future__ import annotations
+
+import time
+import traceback
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from harness.build import BUILDERS, structure_key
+from harness.core import Record, Simulation
+from harness.errors import UserError
+from harness.rover import FLAG_NAMES, PIO, RoverStream, summarize
+from harness.spec import RunSpec, flat_params
+
+MAX_BATCH = 128  # members per batch: bounds the record's memory (~90 MB at 60 s)
+
+
+@dataclass
+class Outcome:
+    """One finished run: its record (None if it failed before flying) and its row."""
+
+    spec: RunSpec
+    record: Record | None
+    rover_flags: np.ndarray | None  # (n_valid, 5): the four flags, then the PIO signal
+    row: dict[str, Any]
+
+    @property
+    def status(self) -> str:
+        return self.row["status"]
+
+
+def fly(spec: RunSpec) -> Outcome:
+    """Fly one run."""
+    return fly_batch([spec])[0]
+
+
+def fly_batch(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> list[Outcome]:
+    """Fly runs, sharing one batch between runs of the same structure; keeps order."""
+    outcomes: dict[int, Outcome] = {}
+    for indices in batches(specs, max_batch):
+        group = [specs[i] for i in indices]
+        for i, outcome in zip(indices, _fly_group(group), strict=True):
+            outcomes[i] = outcome
+    return [outcomes[i] for i in range(len(specs))]
+
+
+def batches(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> Iterator[list[int]]:
+    """Indices of runs that can share a batch, in chunks of at most ``max_batch``."""
+    groups: dict[tuple, list[int]] = {}
+    for i, spec in enumerate(specs):
+        batchable = BUILDERS[spec.plant.kind].batchable
+        key = structure_key(spec) if batchable else ("single", i)
+        groups.setdefault(key, []).append(i)
+    for members in groups.values():
+        for start in range(0, len(members), max_batch):
+            yield members[start : start + max_batch]
+
+
+def _fly_group(specs: list[RunSpec]) -> list[Outcome]:
+    start = time.perf_counter()
+    try:
+        sim = BUILDERS[specs[0].plant.kind].build(specs)
+        envelope = Envelope(specs, sim)
+        record = sim.run(specs[0].n_ticks, seeds=[s.seed for s in specs])
+        envelope.truncate(record)
+    except Exception as exc:
+        if len(specs) > 1:  # isolate the run that fails; the others still fly
+            return [o for s in specs for o in _fly_group([s])]
+        return [_failed(specs[0], exc, time.perf_counter() - start)]
+    wall_s = (time.perf_counter() - start) / len(specs)
+    return score_batch(specs, record, envelope, wall_s)
+
+
+def _failed(spec: RunSpec, exc: Exception, wall_s: float) -> Outcome:
+    if isinstance(exc, UserError):
+        reason = str(exc)
+        status = "diverged" if type(exc).__name__ == "TrimError" else "failed"
+    else:
+        frame = traceback.extract_tb(exc.__traceback__)[-1]
+        reason = f"{type(exc).__name__}: {exc} ({frame.filename.rsplit('/', 1)[-1]}:{frame.lineno})"
+        status = "failed"
+    return Outcome(spec, None, None, base_row(spec) | {"status": status, "reason": reason,
+                                                         "wall_time_s": wall_s})  # fmt: skip
+
+
+class Envelope:
+    """Where each member of a batch left its envelope: non-finite values anywhere, or
+    (linear aircraft) attitude or pitch rate beyond the plant's bounds.
+
+    Checked on the record after the loop, so the loop itself stays lean; members are
+    independent, so one that diverges does not disturb the others.
+    """
+
+    def __init__(self, specs: list[RunSpec], sim: Simulation) -> None:
+        linear = specs[0].plant.kind == "linear" and "theta_rad" in sim.signals
+        self.rows = [sim.signals.index(s) for s in ("theta_rad", "q_rad_s")] if linear else []
+        self.limits = (
+            np.radians(
+                [[s.plant.max_theta_deg for s in specs], [s.plant.max_q_deg_s for s in specs]]
+            )
+            if linear
+            else np.zeros((0, len(specs)))
+        )
+
+    def truncate(self, record: Record) -> None:
+        """Shorten ``record.n_valid`` to end at each member's first violation."""
+        bad = ~np.isfinite(record.data).all(axis=1)
+        if self.rows:
+            bad |= (np.abs(record.data[:, self.rows, :]) > self.limits[None]).any(axis=1)
+        first = np.where(bad.any(axis=0), bad.argmax(axis=0) + 1, record.data.shape[0])
+        record.n_valid = np.minimum(record.n_valid, first)
+
+    def reason(self, record: Record, member: int) -> str:
+        k = int(record.n_valid[member]) - 1
+        bus = record.data[k, :, member]
+        t = k * record.dt_s
+        if not np.isfinite(bus).all():
+            bad = [s for s, v in zip(record.signals, bus, strict=True) if not np.isfinite(v)]
+            return f"non-finite {', '.join(bad)} at t = {t:.3f} s"
+        names = ("theta", "q")
+        for (row, lim), name in zip(zip(self.rows, self.limits[:, member], strict=True), names,
+                                    strict=True):  # fmt: skip
+            if abs(bus[row]) > lim:
+                unit = "deg" if name == "theta" else "deg/s"
+                return (
+                    f"|{name}| = {np.degrees(abs(bus[row])):.1f} {unit} above limit "
+                    f"{np.degrees(lim):.0f} {unit} at t = {t:.3f} s"
+                )
+        return f"stopped at t = {t:.3f} s"
+
+
+def score_batch(
+    specs: list[RunSpec], record: Record, envelope: Envelope, wall_s: float
+) -> list[Outcome]:
+    """ROVER, tracking error and status for every member of a batch."""
+    signals = record.signals
+    flags = None
+    if "pilot_cmd" in signals and "q_rad_s" in signals:
+        rover = RoverStream([s.rover for s in specs], len(specs))
+        cmd = record.data[:, signals.index("pilot_cmd"), :]
+        q = record.data[:, signals.index("q_rad_s"), :]
+        flags = rover.update(record.time_s, np.nan_to_num(cmd), np.nan_to_num(q))
+    outcomes = []
+    for j, spec in enumerate(specs):
+        n = int(record.n_valid[j])
+        member = record.member(j)
+        row = base_row(spec) | {"wall_time_s": wall_s, "duration_flown_s": n * record.dt_s}
+        if record.failure is not None:
+            row |= {"status": "diverged", "reason": f"{record.failure}"}
+        elif n < spec.n_ticks:
+            row |= {"status": "diverged", "reason": envelope.reason(record, j)}
+        else:
+            row |= {"status": "ok", "reason": ""}
+        member_flags = None
+        if flags is not None:
+            member_flags = flags[:n, :, j]
+            score = summarize(record.time_s[:n], member_flags)
+            row["pio_level_pct"] = score.pio_level_pct
+            for name in FLAG_NAMES:
+                row[f"flag_{name}_pct"] = score.flags_pct[name]
+            row["pio_intervals"] = ";".join(f"{a:.3f}-{b:.3f}" for a, b in score.intervals)
+        row |= tracking_columns(member)
+        outcomes.append(Outcome(spec, member, member_flags, row))
+    return outcomes
+
+
+def tracking_columns(record: Record) -> dict[str, float]:
+    """RMS pitch tracking error and peak pitch rate (deg, deg/s) of a batch of one."""
+    if "theta_cmd_rad" not in record.signals:
+        return {}
+    err = record.signal("theta_cmd_rad") - record.signal("theta_rad")
+    q = record.signal("q_rad_s")
+    return {
+        "rms_theta_err_deg": float(np.degrees(np.sqrt(np.mean(err**2)))) if err.size else np.nan,
+        "max_abs_q_deg_s": float(np.degrees(np.max(np.abs(q)))) if q.size else np.nan,
+    }
+
+
+def base_row(spec: RunSpec) -> dict[str, Any]:
+    """Identity and parameters of a run (the columns every row has)."""
+    return {"run_id": spec.run_id(), **flat_params(spec)}
+
+
+__all__ = ["PIO", "Outcome", "batches", "fly", "fly_batch"]

@@ -1,0 +1,31 @@
+"""Short text summary of a results table, printed after a run."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+COLUMNS = ["name", "status", "pio_level_pct", "rms_theta_err_deg", "max_abs_q_deg_s"]
+
+
+def print_summary(table: pd.DataFrame, out: Path, limit: int = 20) -> None:
+    """Status counts, the first rows, and where the results and recordings are."""
+    if table.empty:
+        print(f"no runs; results in {out}")
+        return
+    counts = table["status"].value_counts().to_dict()
+    print(f"{len(table)} runs: " + ", ".join(f"{n} {s}" for s, n in sorted(counts.items())))
+    cols = [c for c in COLUMNS if c in table]
+    with pd.option_context("display.width", 120, "display.max_colwidth", 40):
+        print(table[cols].head(limit).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    if len(table) > limit:
+        print(f"... {len(table) - limit} more")
+    print(f"results: {out / 'results.parquet'} and {out / 'results.csv'}")
+    recordings = out / "recordings"
+    if recordings.is_dir() and any(recordings.iterdir()):
+        first = sorted(recordings.glob("*.rrd"))[0]
+        print(f"recordings: {recordings}/ (open one with: rerun {first})")
+    failed = table[table["status"] != "ok"]
+    for _, row in failed.head(5).iterrows():
+        print(f"  {row['status']}: {row.get('name', row['run_id'])}: {row.get('reason', '')}")
