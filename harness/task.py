@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from pydantic import Field, field_validator
 
@@ -31,7 +33,7 @@ class TaskConfig(Section):
     @classmethod
     def _increasing(cls, holds: list[tuple[float, float]]) -> list[tuple[float, float]]:
         times = [t for t, _ in holds]
-        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+        if any(b <= a for a, b in itertools.pairwise(times)):
             raise ValueError(f"hold times must increase, got {times}")
         return holds
 
