@@ -24,18 +24,21 @@ from harness.linear747 import modes
 
 STATE_NAMES = ("du_m_s", "w_m_s", "q_rad_s", "theta_rad")
 _JSBSIM_STATES = (("Vt", "ft/s"), ("Alpha", "rad"), ("Q", "rad/s"), ("Theta", "rad"))
+_ALTITUDE = ("Alt", "ft")
 
 
 def linearize(
-    config: JSBSimConfig | None = None,
+    config: JSBSimConfig | None = None, include_altitude: bool = False
 ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
     """Longitudinal (A, B) of JSBSim's aircraft at ``config``'s trim.
 
     Returns
     -------
-    A : ndarray (4, 4)
-        States [Δu m/s, w m/s, q rad/s, Δθ rad], stability axes.
-    B : ndarray (4, 1)
+    A : ndarray (4, 4), or (5, 5) with ``include_altitude``
+        States [Δu m/s, w m/s, q rad/s, Δθ rad], stability axes, then Δh m. Etkin's
+        model has no altitude state; keeping it (density and thrust change with
+        height) moves JSBSim's phugoid markedly (see the module's report).
+    B : ndarray (4,) or (5,)
         Input: elevator deflection (rad, positive trailing-edge down).
     state_names : tuple of str
     """
@@ -45,7 +48,7 @@ def linearize(
     fdm.set_dt(DT_S)  # FGLinearization leaves dt at 0
     names, units = list(lin.x_names), list(lin.x_units)
     idx = []
-    for name, unit in _JSBSIM_STATES:
+    for name, unit in _JSBSIM_STATES + ((_ALTITUDE,) if include_altitude else ()):
         i = names.index(name)
         if units[i] != unit:
             raise RuntimeError(f"FGLinearization state {name} in {units[i]}, expected {unit}")
@@ -54,10 +57,11 @@ def linearize(
     b_j = np.asarray(lin.input_matrix)[idx, list(lin.u_names).index("DeCmd")]
 
     vt0_ft_s = float(np.asarray(lin.x0)[names.index("Vt")])
-    t = np.diag([FT_TO_M, FT_TO_M * vt0_ft_s, 1.0, 1.0])
+    scale = [FT_TO_M, FT_TO_M * vt0_ft_s, 1.0, 1.0] + [FT_TO_M] * include_altitude
+    t = np.diag(scale)
     a = t @ a_j @ np.linalg.inv(t)
     b = t @ b_j / _rad_per_norm(point.elevator_trim_rad, config.model)
-    return a, b.reshape(4, 1), STATE_NAMES
+    return a, b, STATE_NAMES + ("dh_m",) * include_altitude
 
 
 def _rad_per_norm(elevator_rad: float, model: str) -> float:

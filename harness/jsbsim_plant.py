@@ -12,12 +12,10 @@ only to find the elevator's scale.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
-import sys
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator
+from collections import deque
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -227,23 +225,46 @@ class TrimPoint:
     nz_g: float
 
 
-@contextlib.contextmanager
-def _quiet_stdout() -> Iterator[None]:
-    """Silence fd 1 (FGTrim prints "Sorry, ... not trimmable" whatever debug_lvl says).
+class _Log(jsbsim.FGLogger):
+    """JSBSim's log, kept instead of printed (its default logger writes to stdout).
 
-    Fd-level, so it also catches C++ ``cout``; it lasts only the trim (~10 ms).
+    JSBSim prints some messages (FGTrim's "Sorry, ... not trimmable", the trim
+    report) whatever ``debug_lvl`` says; warnings and errors are kept here for our
+    own messages. Loggers are per thread, so ``_quiet()`` installs one in each.
     """
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            try:
-                yield
-            finally:
-                os.dup2(saved, 1)
-    finally:
-        os.close(saved)
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.errors: deque[str] = deque(maxlen=20)
+        self._level = jsbsim.LogLevel.INFO
+        self._parts: list[str] = []
+
+    def set_level(self, level: jsbsim.LogLevel) -> None:
+        self._level, self._parts = level, []
+
+    def file_location(self, filename: str, line: int) -> None:
+        pass
+
+    def message(self, message: str) -> None:
+        self._parts.append(message)
+
+    def format(self, format: jsbsim.LogFormat) -> None:
+        pass
+
+    def flush(self) -> None:
+        text = "".join(self._parts).strip()
+        if text and jsbsim.LogLevel.WARN <= self._level <= jsbsim.LogLevel.FATAL:
+            self.errors.append(text)
+        self._parts = []
+
+
+def _quiet() -> _Log:
+    """This thread's JSBSim logger, installed on first use."""
+    log = jsbsim.get_logger()
+    if not isinstance(log, _Log):
+        log = _Log()
+        jsbsim.set_logger(log)
+    return log
 
 
 def trimmed_fdm(config: JSBSimConfig, dt_s: float = DT_S) -> tuple[Any, TrimPoint]:
@@ -252,11 +273,11 @@ def trimmed_fdm(config: JSBSimConfig, dt_s: float = DT_S) -> tuple[Any, TrimPoin
     Raises ``TrimError`` (naming the condition) when JSBSim cannot trim there.
     """
     _aircraft_xml(config.model)  # clear message for an unknown model
+    log = _quiet()
+    log.errors.clear()
     fdm = jsbsim.FGFDMExec(None)
-    with _quiet_stdout():
-        loaded = fdm.load_model(config.model)
-    if not loaded:
-        raise UserError(f"JSBSim could not load aircraft {config.model!r}")
+    if not fdm.load_model(config.model):
+        raise UserError(f"JSBSim could not load aircraft {config.model!r}: {_said(log)}")
     fdm.set_dt(dt_s)
     fdm["ic/h-sl-ft"] = config.altitude_ft
     fdm["ic/mach"] = config.mach
@@ -264,12 +285,11 @@ def trimmed_fdm(config: JSBSimConfig, dt_s: float = DT_S) -> tuple[Any, TrimPoin
     fdm["propulsion/set-running"] = -1
     fdm.run_ic()
     try:
-        with _quiet_stdout():
-            fdm["simulation/do_simple_trim"] = 1
+        fdm["simulation/do_simple_trim"] = 1
     except jsbsim.TrimFailureError as exc:
         raise TrimError(
-            f"JSBSim could not trim {config.condition()} ({exc}); choose a condition "
-            "the aircraft can fly (the B747 trims at e.g. 40,000 ft, Mach 0.8)"
+            f"JSBSim could not trim {config.condition()} ({exc}: {_said(log)}); choose a "
+            "condition the aircraft can fly (the B747 trims at e.g. 40,000 ft, Mach 0.8)"
         ) from exc
     alpha = fdm["aero/alpha-rad"]
     u_fps, w_fps = fdm["velocities/u-fps"], fdm["velocities/w-fps"]
@@ -285,6 +305,11 @@ def trimmed_fdm(config: JSBSimConfig, dt_s: float = DT_S) -> tuple[Any, TrimPoin
         nz_g=fdm["accelerations/Nz"],
     )
     return fdm, point
+
+
+def _said(log: _Log) -> str:
+    """JSBSim's last warnings and errors, on one line."""
+    return "; ".join(" ".join(e.split()) for e in log.errors) or "no message"
 
 
 def trim(config: JSBSimConfig | None = None) -> TrimPoint:
