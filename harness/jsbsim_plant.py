@@ -393,6 +393,12 @@ class JSBSimState:
 class JSBSimPlant(Block):
     """JSBSim aircraft, trimmed in level flight, driven by the elevator.
 
+    Outputs: ``du_m_s``, ``w_m_s`` (body velocity rotated by the trim α into stability
+    axes, Δu relative to trim), ``q_rad_s``, ``theta_rad`` (Δθ from trim), ``h_m``,
+    ``alpha_rad``, ``mach`` and ``nz_g`` (JSBSim's ``accelerations/Nz``: specific force
+    along body −z in g0; 0.990 in level flight at 40,000 ft, where gravity is weaker and
+    the Earth turns).
+
     Parameters
     ----------
     config : JSBSimConfig, optional
@@ -440,7 +446,6 @@ class JSBSimPlant(Block):
         for _ in range(self.n):
             fdm, point = trimmed_fdm(self.config, self.dt_s)
             members.append(_Member(fdm, point, self.elevator))
-        self._trim = point
         return JSBSimState(members, point, np.full(self.n, point.elevator_trim_rad))
 
     def initial_output(self, state: JSBSimState, y: np.ndarray) -> None:
