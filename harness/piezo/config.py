@@ -122,7 +122,7 @@ class PiezoScenario(_Strict):
 
     @property
     def n_ticks(self) -> int:
-        return int(round(self.duration_s / self.dt_s))
+        return round(self.duration_s / self.dt_s)
 
 
 def _user_error(exc: ValidationError, what: str) -> UserError:

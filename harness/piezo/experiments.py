@@ -41,7 +41,7 @@ class IdentifiedModel:
 
 def identification_input(v_max_volt: float, freq_hz: float, dt_s: float) -> np.ndarray:
     """Triangles from 0 V to decreasing peaks (``IDENT_PEAKS``), one per period."""
-    n_per = int(round(1.0 / (freq_hz * dt_s)))
+    n_per = round(1.0 / (freq_hz * dt_s))
     s = np.arange(n_per) / n_per
     tri = 1.0 - np.abs(2.0 * s - 1.0)
     return np.concatenate([p * v_max_volt * tri for p in IDENT_PEAKS])

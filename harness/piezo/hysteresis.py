@@ -127,6 +127,12 @@ def play_matrix(x: np.ndarray, r: np.ndarray, y0: np.ndarray | None = None) -> n
     return cols
 
 
+def admissible(model: PIModel) -> bool:
+    """Whether ``y0`` is a state some input history can produce:
+    ``|y0_i − y0_{i−1}| ≤ r_i − r_{i−1}``. The inverse is exact only from such states."""
+    return bool(np.all(np.abs(np.diff(model.y0)) <= np.diff(model.r) * (1 + 1e-12)))
+
+
 def inverse(model: PIModel) -> PIModel:
     """Kuhnen's analytic inverse, itself a PI operator (output unit → input unit).
 
