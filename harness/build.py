@@ -66,4 +66,14 @@ def build_linear(specs: list[RunSpec]) -> Simulation:
     return Simulation(blocks, dt)
 
 
-BUILDERS: dict[str, Builder] = {"linear": Builder(build_linear, batchable=True)}
+def build_jsbsim(specs: list[RunSpec]) -> Simulation:
+    """Stage 2: JSBSim under M-MRAC (or fixed LQR gains); one run per simulation."""
+    from harness.build_jsbsim import build_jsbsim as build
+
+    return build(specs)
+
+
+BUILDERS: dict[str, Builder] = {
+    "linear": Builder(build_linear, batchable=True),
+    "jsbsim": Builder(build_jsbsim, batchable=False),
+}

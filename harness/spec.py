@@ -6,10 +6,11 @@ import hashlib
 import json
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Discriminator, Field, Tag, field_validator, model_validator
 
 from harness.actuator import ActuatorConfig
-from harness.config import Section
+from harness.config import Section, kind_of
+from harness.jsbsim_plant import JSBSimConfig
 from harness.linear747 import AIRCRAFT_MODELS, derivatives
 from harness.lqr import LQRConfig
 from harness.rover import RoverThresholds
@@ -69,10 +70,15 @@ class RunSpec(Section):
     seed: int = Field(0, ge=0)
     dt_s: float = Field(DEFAULT_DT_S, gt=0, description="base step (s)")
     duration_s: float = Field(60.0, gt=0)
-    plant: Annotated[LinearPlantConfig, Field(discriminator="kind")] = LinearPlantConfig()
+    plant: Annotated[
+        Annotated[LinearPlantConfig, Tag("linear")] | Annotated[JSBSimConfig, Tag("jsbsim")],
+        Discriminator(kind_of("linear")),
+    ] = LinearPlantConfig()
     aircraft: AircraftConfig = AircraftConfig()
     actuator: ActuatorConfig = ActuatorConfig()
-    controller: Annotated[LQRConfig, Field(discriminator="kind")] = LQRConfig()
+    controller: Annotated[
+        Annotated[LQRConfig, Tag("lqr")], Discriminator(kind_of("lqr"))
+    ] = LQRConfig()
     pilot: PilotConfig = PilotConfig()
     task: TaskConfig = TaskConfig()
     rover: RoverThresholds = RoverThresholds()
