@@ -200,24 +200,30 @@ def resolution(amp_m: float = 10e-9, freq_hz: float = 5.0, **kw) -> pd.DataFrame
 
 
 def bandwidth(
-    freq_start_hz: float = 1.0, freq_end_hz: float = 1000.0, sweep_s: float = 4.0, **kw
+    freq_start_hz: float = 1.0,
+    freq_end_hz: float = 1000.0,
+    sweep_s: float = 4.0,
+    amp_m: float = 45e-6,
+    **kw,
 ) -> tuple[float, pd.DataFrame]:
-    """Closed-loop bandwidth from a slow linear sweep (45 µm amplitude, as Table 1).
+    """Closed-loop bandwidth from a slow linear sweep (default 45 µm amplitude, as Table 1).
 
     Returns the first frequency where the per-cycle amplitude ratio falls to 0.707
     (linear interpolation; NaN if it never does) and the per-cycle table.
     """
+    ramp_s = 0.0 if amp_m >= 40e-6 else 0.1  # small sweeps first move to mid-stroke
     ref = ReferenceConfig(
-        kind="sweep", center_m=50e-6, amp_m=45e-6, freq_hz=freq_start_hz,
-        freq_end_hz=freq_end_hz, sweep_s=sweep_s,
+        kind="sweep", center_m=50e-6, amp_m=amp_m, freq_hz=freq_start_hz,
+        freq_end_hz=freq_end_hz, sweep_s=sweep_s, ramp_s=ramp_s,
     )  # fmt: skip
-    s = PiezoScenario(reference=ref, duration_s=sweep_s, score_from_s=0.0, **kw)
+    s = PiezoScenario(reference=ref, duration_s=sweep_s + ramp_s, score_from_s=0.0, **kw)
     rec = run_batch([s])
-    t = rec.time_s
+    keep = rec.time_s >= ramp_s - 1e-12
+    t = rec.time_s[keep] - ramp_s
     rate = (freq_end_hz - freq_start_hz) / sweep_s
     phase_cyc = freq_start_hz * t + 0.5 * rate * t * t
     cycle = np.floor(phase_cyc).astype(int)
-    ym = rec.signal("y_meas_m")
+    ym = rec.signal("y_meas_m")[keep]
     rows = []
     for c in range(1, int(cycle[-1])):
         sel = cycle == c
