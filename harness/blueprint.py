@@ -7,6 +7,15 @@ import rerun.blueprint as rrb
 KINDS = ("aircraft", "piezo")
 
 
+def _panels() -> list[rrb.Panel]:
+    """Side panels folded so the views get the window; the time bar stays for scrubbing."""
+    return [
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="collapsed"),
+    ]
+
+
 def _run_panels() -> rrb.Container:
     """Events log next to the run's status and parameters."""
     return rrb.Horizontal(
@@ -39,7 +48,7 @@ def aircraft_blueprint(groups: set[str] | None = None) -> rrb.Blueprint:
                 rrb.TimeSeriesView(
                     origin="/",
                     contents=["pilot/**", "elevator/**"],
-                    name="Pilot command and elevator (deg)",
+                    name="Pilot command (normalised), elevator cmd/pos (deg)",
                 ),
                 rrb.TimeSeriesView(origin="rover", name="ROVER flags (0/1)"),
             ),
@@ -50,7 +59,7 @@ def aircraft_blueprint(groups: set[str] | None = None) -> rrb.Blueprint:
             ),
             column_shares=[3, 2],
         ),
-        collapse_panels=False,
+        *_panels(),
     )
 
 
@@ -79,6 +88,7 @@ def piezo_blueprint(groups: set[str] | None = None) -> rrb.Blueprint:
             ),
             column_shares=[3, 2],
         ),
+        *_panels(),
     )
 
 
