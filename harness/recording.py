@@ -83,6 +83,14 @@ ALIASES: dict[str, str] = {
 _GAIN = re.compile(r"^kx_(\d+)$")
 ROVER_FLAGS = (*FLAG_NAMES, "pio")
 _SKIPPED = {"time_s", "t_s"}
+# Distinct colours, PIO drawn thick, since the five 0/1 lines share one plot.
+_FLAG_STYLE = {
+    "q_amp": ([86, 180, 233], 1.5),
+    "freq": ([230, 159, 0], 1.5),
+    "cmd_amp": ([0, 158, 115], 1.5),
+    "phase": ([204, 121, 167], 1.5),
+    "pio": ([213, 94, 0], 3.5),
+}
 
 
 def channel(signal: str) -> Channel:
@@ -173,6 +181,9 @@ def write_recording(
         if flags is not None:
             for i, name in enumerate(ROVER_FLAGS):
                 _send_scalars(rec, f"rover/{name}", times, flags[ticks, i].astype(np.float64))
+                color, width = _FLAG_STYLE[name]
+                style = rr.SeriesLines(colors=[color], widths=[width], names=[name])
+                rec.log(f"rover/{name}", style, static=True, strict=True)
         if kind == "aircraft" and "theta_rad" in canonical:
             _send_attitude(rec, times, canonical["theta_rad"], canonical.get("h_m"))
         if kind == "piezo" and {"y_ref_m", "y_m"} <= canonical.keys():
