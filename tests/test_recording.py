@@ -275,3 +275,29 @@ def test_replay_of_a_missing_run_exits_2(tmp_path, capsys):
     assert main(["replay", str(tmp_path), "nope"]) == 2
     err = capsys.readouterr().err
     assert "nope" in err and "other" in err
+
+
+def test_record_re_flies_a_stored_run(tmp_path, capsys):
+    from harness.runner import fly
+    from harness.spec import RunSpec
+    from harness.store import ResultsStore
+
+    spec = RunSpec(duration_s=5.0)
+    outcome = fly(spec)
+    store = ResultsStore(tmp_path)
+    store.add(spec, outcome.row)
+    store.close()
+    run_id = outcome.row["run_id"]
+    assert main(["record", str(tmp_path), run_id]) == 0
+    rec = read_recording(tmp_path / "recordings" / f"{run_id}.rrd")
+    assert rec.scalars["pitch/theta"].shape == (spec.n_ticks,)
+    np.testing.assert_allclose(
+        np.radians(rec.scalars["pitch/theta"]), outcome.record.signal("theta_rad")
+    )
+    assert rec.text["run/status"][0].startswith(f"status: {outcome.row['status']}")
+    assert f"harness replay {tmp_path} {run_id}" in capsys.readouterr().out
+
+
+def test_record_without_results_exits_2(tmp_path, capsys):
+    assert main(["record", str(tmp_path), "abc"]) == 2
+    assert "holds no results" in capsys.readouterr().err

@@ -102,7 +102,13 @@ def record_run(args: argparse.Namespace) -> int:
         raise UserError(f"record needs the results store and runner: {exc}") from exc
     from harness.recording import guess_kind, write_recording
 
-    spec = ResultsStore(args.out).spec(args.run_id)
+    if not (Path(args.out) / "results.sqlite").is_file():
+        raise UserError(f"{args.out} holds no results (results.sqlite); run a campaign first")
+    store = ResultsStore(args.out)
+    try:
+        spec = store.spec(args.run_id)
+    finally:
+        store.close()
     outcome = fly(spec)
     if outcome.record is None:
         raise UserError(f"run {args.run_id} failed before flying: {outcome.row.get('reason')}")
