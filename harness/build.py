@@ -10,29 +10,36 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
 
 from harness.actuator import Actuator
-from harness.core import Simulation
-from harness.linear747 import build_model
+from harness.build_piezo import build_piezo
+from harness.build_piezo import score as score_piezo
+from harness.core import Record, Simulation
+from harness.linear747 import LinearModel, build_model
 from harness.linear_plant import LinearPlant
-from harness.lqr import ServoBlock, design_servo
-from harness.spec import RunSpec
+from harness.lqr import LQRConfig, Servo, ServoBlock, design_servo
+from harness.spec import AircraftConfig, RunSpec
 from harness.task import TaskSource
 from pilots.base import PilotBlock, discretise
 
 
 @dataclass(frozen=True)
 class Builder:
-    """How to build runs of one plant kind."""
+    """How to build runs of one plant kind, and the result columns of its own."""
 
     build: Callable[[list[RunSpec]], Simulation]
     batchable: bool
+    score: Callable[[RunSpec, Record], dict[str, Any]] | None = None
 
 
 def structure_key(spec: RunSpec) -> tuple:
     """Runs with equal keys can be simulated as members of one batch."""
     return (
-        spec.plant.kind,
+        spec.plant.model_dump_json(),
         spec.pilot.model,
         spec.controller.kind,
         getattr(spec.controller, "track", None),
@@ -50,12 +57,36 @@ def pilot_blocks(specs: list[RunSpec]) -> tuple[TaskSource, PilotBlock]:
     return TaskSource([s.task for s in specs], dt, n_ticks), PilotBlock(pilots)
 
 
+@lru_cache(maxsize=4096)
+def _design(aircraft_json: str, controller_json: str) -> tuple[LinearModel, Servo]:
+    aircraft = AircraftConfig.model_validate_json(aircraft_json)
+    model = build_model(aircraft.model, **aircraft.derivatives)
+    return model, design_servo(model, LQRConfig.model_validate_json(controller_json))
+
+
+def linear_design(spec: RunSpec) -> tuple[LinearModel, Servo]:
+    """The run's linear model and its LQR servo (cached: sweeps repeat designs)."""
+    fields = set(LQRConfig.model_fields) - {"kind"}
+    controller = LQRConfig(**spec.controller.model_dump(include=fields))
+    return _design(spec.aircraft.model_dump_json(), controller.model_dump_json())
+
+
+def stability_columns(spec: RunSpec, record: Record) -> dict[str, Any]:
+    """Largest real part of the open- and closed-loop poles (1/s): > 0 is unstable."""
+    model, servo = linear_design(spec)
+    return {
+        "open_loop_max_real": float(np.linalg.eigvals(model.A).real.max()),
+        "closed_loop_max_real": float(np.linalg.eigvals(servo.A_m).real.max()),
+    }
+
+
 def build_linear(specs: list[RunSpec]) -> Simulation:
     """Stage 1: task → pilot → LQR servo → actuator → linear 747."""
     dt = specs[0].dt_s
     task, pilot = pilot_blocks(specs)
-    models = [build_model(s.aircraft.model, **s.aircraft.derivatives) for s in specs]
-    servos = [design_servo(m, s.controller) for m, s in zip(models, specs, strict=True)]
+    designs = [linear_design(s) for s in specs]
+    models = [m for m, _ in designs]
+    servos = [servo for _, servo in designs]
     blocks = [
         task,
         pilot,
@@ -74,6 +105,7 @@ def build_jsbsim(specs: list[RunSpec]) -> Simulation:
 
 
 BUILDERS: dict[str, Builder] = {
-    "linear": Builder(build_linear, batchable=True),
+    "linear": Builder(build_linear, batchable=True, score=stability_columns),
     "jsbsim": Builder(build_jsbsim, batchable=False),
+    "piezo": Builder(build_piezo, batchable=True, score=score_piezo),
 }

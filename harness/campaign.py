@@ -21,6 +21,7 @@ from pydantic import Field, ValidationError
 
 from harness.config import Section
 from harness.errors import UserError, location
+from harness.onset_config import OnsetConfig
 from harness.spec import RunSpec
 from harness.sweep import SweepConfig, SweepPoint, expand_sweep
 from harness.yamlfile import describe_error, format_error, line_of, load
@@ -41,6 +42,7 @@ class CampaignKeys(Section):
     max_runs: int = Field(5000, gt=0, description="refuse larger campaigns without --yes")
     plugins: list[str] = Field(default_factory=list, description="modules to import first")
     expect: list[Any] = Field(default_factory=list)
+    onset: OnsetConfig = OnsetConfig()
 
 
 CAMPAIGN_KEYS = set(CampaignKeys.model_fields) - {"name", "seed"}
@@ -54,6 +56,7 @@ class Campaign:
     path: Path
     keys: CampaignKeys
     runs: list[RunSpec]
+    bases: list[RunSpec]  # per run: its scenario without sweep values (onset reference)
     lines: dict[tuple[Any, ...], int] = field(repr=False)
     defaults: dict[str, Any] = field(repr=False)
 
@@ -89,31 +92,51 @@ def load_campaign(path: str | Path) -> Campaign:
             line = line_of(lines, ("plugins",))
             raise UserError(f"{location(path, line, 'plugins')}: cannot import: {exc}") from None
     defaults = {k: v for k, v in data.items() if k in RUN_KEYS}
-    runs = expand(path, keys, defaults, lines)
-    return Campaign(path, keys, runs, lines, defaults)
+    runs, bases = expand(path, keys, defaults, lines)
+    return Campaign(path, keys, runs, bases, lines, defaults)
 
 
 def expand(
     path: Path, keys: CampaignKeys, defaults: dict[str, Any], lines: dict[tuple[Any, ...], int]
-) -> list[RunSpec]:
-    """Scenarios × sweep points, merged onto the defaults and validated."""
+) -> tuple[list[RunSpec], list[RunSpec]]:
+    """Scenarios × sweep points, merged onto the defaults and validated; and per run the
+    spec of its scenario without sweep values (the reference for onset gains)."""
     scenarios = keys.scenarios or [{}]
-    points = expand_sweep(keys.sweep, path, lines, defaults) if keys.sweep else [NO_SWEEP]
+    points = expand_sweep(keys.sweep, path, lines, defaults) if keys.sweep else []
     runs: list[RunSpec] = []
+    bases: list[RunSpec] = []
     for i, scenario in enumerate(scenarios):
-        for point in points:
-            merged = merge(merge(copy.deepcopy(defaults), scenario), point.overrides)
-            merged.setdefault("name", _name(scenario, point.label, i))
-            explicit_seed = "seed" in merged
-            try:
-                spec = RunSpec.model_validate(merged)
-            except ValidationError as exc:
-                prefix = ("scenarios", i) if keys.scenarios else ()
-                raise UserError(_explain(exc, path, lines, prefix, scenario, point)) from None
-            if not explicit_seed:
-                spec = spec.model_copy(update={"seed": run_seed(keys.seed, spec)})
-            runs.append(spec)
-    return runs
+        where = ("scenarios", i) if keys.scenarios else ()
+        merged = merge(copy.deepcopy(defaults), scenario)
+        context = (path, lines, where, scenario)
+        base = _validated(merged, keys.seed, _name(scenario, "", i), context, NO_SWEEP)
+        for point in points or [NO_SWEEP]:
+            if point is NO_SWEEP:
+                runs.append(base)
+            else:
+                run = merge(copy.deepcopy(merged), point.overrides)
+                name = _name(scenario, point.label, i)
+                runs.append(_validated(run, keys.seed, name, context, point))
+            bases.append(base)
+    return runs, bases
+
+
+def _validated(
+    data: dict[str, Any],
+    campaign_seed: int,
+    name: str,
+    context: tuple[Path, dict[tuple[Any, ...], int], tuple[Any, ...], dict[str, Any]],
+    point: SweepPoint,
+) -> RunSpec:
+    """Validate one run; an error points at the line that set the offending key."""
+    data = {"name": name, **data}
+    try:
+        spec = RunSpec.model_validate(data)
+    except ValidationError as exc:
+        raise UserError(_explain(exc, *context, point)) from None
+    if "seed" not in data:
+        spec = spec.model_copy(update={"seed": run_seed(campaign_seed, spec)})
+    return spec
 
 
 def run_seed(campaign_seed: int, spec: RunSpec) -> int:

@@ -29,7 +29,10 @@ class LQRConfig(Section):
     kind: Literal["lqr"] = "lqr"
     Q: list[float] = Field(default_factory=lambda: [1e-4, 1e-4, 1.0, 10.0, 5.0])
     R: float = Field(10.0, gt=0)
-    k_stick_deg: float = Field(10.0, description="pitch command per unit pilot command (deg)")
+    # 20 deg, not the 10 deg of DESIGN 3.5: at 10 deg a saturated pilot command caps the
+    # loop at q ≈ 12 deg/s peak-to-peak, just under ROVER's threshold, so the original 747
+    # cannot show PIO at any gain (docs/stage1.md, "Choice of defaults").
+    k_stick_deg: float = Field(20.0, gt=0, description="pitch command per unit pilot command (deg)")
     track: Literal["theta", "q"] = "theta"
 
     @field_validator("Q")

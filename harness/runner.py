@@ -164,6 +164,9 @@ def score_batch(
                 row[f"flag_{name}_pct"] = score.flags_pct[name]
             row["pio_intervals"] = ";".join(f"{a:.3f}-{b:.3f}" for a, b in score.intervals)
         row |= tracking_columns(member)
+        extra = BUILDERS[spec.plant.kind].score
+        if extra is not None and n > 0:
+            row |= extra(spec, member)
         outcomes.append(Outcome(spec, member, member_flags, row))
     return outcomes
 

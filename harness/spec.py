@@ -9,15 +9,20 @@ from typing import Annotated, Any, Literal
 from pydantic import Discriminator, Field, Tag, field_validator, model_validator
 
 from harness.actuator import ActuatorConfig
+from harness.build_piezo import IsmcControllerConfig, PiezoPlantConfig
 from harness.config import Section, kind_of
 from harness.jsbsim_plant import JSBSimConfig
 from harness.linear747 import AIRCRAFT_MODELS, derivatives
 from harness.lqr import LQRConfig
+from harness.piezo.config import ReferenceConfig
 from harness.rover import RoverThresholds
 from harness.task import TaskConfig
 from pilots.base import PilotModel, delay_steps, pilot_model
 
 DEFAULT_DT_S = 1.0 / 120.0
+CONTROLLERS = {"linear": ("lqr",), "jsbsim": ("lqr", "mmrac"), "piezo": ("ismc",)}
+AIRCRAFT_ONLY = {"aircraft", "actuator", "pilot", "task", "rover"}
+UNUSED_SECTIONS = {"linear": {"reference"}, "jsbsim": {"reference"}, "piezo": AIRCRAFT_ONLY}
 
 
 class LinearPlantConfig(Section):
@@ -52,6 +57,12 @@ class PilotConfig(Section):
     gain: float = Field(1.0, gt=0)
     delay_s: float = Field(0.3, ge=0)
     params: dict[str, Any] = Field(default_factory=dict)
+    gain_onset_factor: float | None = Field(
+        None,
+        gt=0,
+        description="fly at this multiple of the PIO onset gain found on the scenario "
+        "without its sweep values (resolved before the campaign runs; gain is then ignored)",
+    )
 
     @model_validator(mode="after")
     def _params(self) -> PilotConfig:
@@ -71,17 +82,21 @@ class RunSpec(Section):
     dt_s: float = Field(DEFAULT_DT_S, gt=0, description="base step (s)")
     duration_s: float = Field(60.0, gt=0)
     plant: Annotated[
-        Annotated[LinearPlantConfig, Tag("linear")] | Annotated[JSBSimConfig, Tag("jsbsim")],
+        Annotated[LinearPlantConfig, Tag("linear")]
+        | Annotated[JSBSimConfig, Tag("jsbsim")]
+        | Annotated[PiezoPlantConfig, Tag("piezo")],
         Discriminator(kind_of("linear")),
     ] = LinearPlantConfig()
     aircraft: AircraftConfig = AircraftConfig()
     actuator: ActuatorConfig = ActuatorConfig()
     controller: Annotated[
-        Annotated[LQRConfig, Tag("lqr")], Discriminator(kind_of("lqr"))
+        Annotated[LQRConfig, Tag("lqr")] | Annotated[IsmcControllerConfig, Tag("ismc")],
+        Discriminator(kind_of("lqr")),
     ] = LQRConfig()
     pilot: PilotConfig = PilotConfig()
     task: TaskConfig = TaskConfig()
     rover: RoverThresholds = RoverThresholds()
+    reference: ReferenceConfig = ReferenceConfig()
 
     @field_validator("dt_s")
     @classmethod
@@ -89,6 +104,16 @@ class RunSpec(Section):
         if dt > 1.0:
             raise ValueError(f"dt_s is the base step in seconds; {dt} s is too coarse (<= 1)")
         return dt
+
+    @model_validator(mode="after")
+    def _controller_fits_plant(self) -> RunSpec:
+        allowed = CONTROLLERS[self.plant.kind]
+        if self.controller.kind not in allowed:
+            raise ValueError(
+                f"controller.kind {self.controller.kind!r} cannot fly plant.kind "
+                f"{self.plant.kind!r}; allowed: {', '.join(allowed)}"
+            )
+        return self
 
     @model_validator(mode="after")
     def _delay(self) -> RunSpec:
@@ -109,7 +134,8 @@ class RunSpec(Section):
 
 
 def flat_params(spec: RunSpec) -> dict[str, Any]:
-    """Dotted-path parameters for the results table (lists as JSON text)."""
+    """Dotted-path parameters for the results table (lists as JSON text); sections the
+    run's plant does not use are left out."""
     out: dict[str, Any] = {}
 
     def walk(prefix: str, value: Any) -> None:
@@ -121,5 +147,5 @@ def flat_params(spec: RunSpec) -> dict[str, Any]:
         else:
             out[prefix] = value
 
-    walk("", spec.model_dump())
+    walk("", spec.model_dump(exclude=UNUSED_SECTIONS[spec.plant.kind]))
     return out

@@ -1,0 +1,53 @@
+"""``harness onset CAMPAIGN.yaml [--json]``: PIO onset gain of each scenario's pilot."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from harness.campaign import load_campaign
+from harness.onset import find_onset, onset_key, with_gain
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("onset", help="search the PIO onset gain of each scenario's pilot")
+    p.add_argument("campaign", type=Path)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    campaign = load_campaign(args.campaign)
+    config = campaign.keys.onset
+    seen: dict[str, dict] = {}
+    for base in campaign.bases:
+        reference = with_gain(base, config.gain_min)
+        if onset_key(reference) in seen:
+            continue
+        result = find_onset(reference, config)
+        seen[onset_key(reference)] = {
+            "scenario": base.name,
+            "pilot": base.pilot.model,
+            "onset_gain": result.gain,
+            "bracket": [result.lower, result.upper],
+            "levels_pct": [result.level_lower_pct, result.level_upper_pct],
+            "runs": result.runs,
+        }
+    rows = list(seen.values())
+    if args.json:
+        print(json.dumps({"campaign": campaign.name, "threshold_pct": config.threshold_pct,
+                          "rel_tol": config.rel_tol, "onsets": rows}))  # fmt: skip
+        return 0
+    print(f"PIO onset (level > {config.threshold_pct} %, tolerance {config.rel_tol:.1%}):")
+    for r in rows:
+        lo, hi = r["bracket"]
+        if hi is None:
+            print(f"  {r['scenario']:<20} {r['pilot']:<10} no onset up to {lo:.4g}")
+        elif lo is None:
+            print(f"  {r['scenario']:<20} {r['pilot']:<10} PIO already at {hi:.4g}")
+        else:
+            print(f"  {r['scenario']:<20} {r['pilot']:<10} K = {hi:.4g}  "
+                  f"(level {r['levels_pct'][0]:.3g} % at {lo:.4g}, {r['levels_pct'][1]:.3g} % "
+                  f"at {hi:.4g}; {r['runs']} runs)")  # fmt: skip
+    return 0

@@ -1,0 +1,123 @@
+"""PIO onset gain: the smallest pilot gain whose ROVER level exceeds a threshold.
+
+The paper tuned each pilot's gain to PIO onset by hand; here a log-spaced scan
+brackets it and repeated k-section refines the bracket. Every scan is one batch of
+runs, so a search costs a handful of batched simulations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from harness.errors import UserError
+from harness.onset_config import OnsetConfig
+from harness.runner import fly_batch
+from harness.spec import RunSpec
+
+
+@dataclass(frozen=True)
+class OnsetResult:
+    """Bracket of the onset gain.
+
+    Attributes
+    ----------
+    lower, upper : float
+        Largest gain found at or below the threshold and smallest above it; ``None`` if
+        the range holds no such gain.
+    level_lower_pct, level_upper_pct : float
+        ROVER levels there.
+    runs : int
+        Simulations flown.
+    """
+
+    lower: float | None
+    upper: float | None
+    level_lower_pct: float
+    level_upper_pct: float
+    runs: int
+
+    @property
+    def gain(self) -> float | None:
+        """The onset gain: the upper end of the bracket (PIO just present)."""
+        return self.upper
+
+
+def find_onset(spec: RunSpec, config: OnsetConfig | None = None) -> OnsetResult:
+    """Bracket and refine the onset gain of ``spec``'s pilot (other parameters fixed)."""
+    config = config or OnsetConfig()
+    gains = np.geomspace(config.gain_min, config.gain_max, config.points * 2)
+    levels = _levels(spec, gains)
+    runs = len(gains)
+    above = np.flatnonzero(levels > config.threshold_pct)
+    if above.size == 0:
+        return OnsetResult(float(gains[-1]), None, float(levels[-1]), np.nan, runs)
+    if above[0] == 0:
+        return OnsetResult(None, float(gains[0]), np.nan, float(levels[0]), runs)
+    i = above[0]
+    lo, hi, level_lo, level_hi = gains[i - 1], gains[i], levels[i - 1], levels[i]
+    while (hi - lo) / hi > config.rel_tol:
+        inner = np.geomspace(lo, hi, config.points + 2)[1:-1]
+        inner_levels = _levels(spec, inner)
+        runs += len(inner)
+        exceed = np.flatnonzero(inner_levels > config.threshold_pct)
+        j = exceed[0] if exceed.size else len(inner)
+        if j > 0:
+            lo, level_lo = inner[j - 1], inner_levels[j - 1]
+        if j < len(inner):
+            hi, level_hi = inner[j], inner_levels[j]
+    return OnsetResult(float(lo), float(hi), float(level_lo), float(level_hi), runs)
+
+
+def _levels(spec: RunSpec, gains: np.ndarray) -> np.ndarray:
+    specs = [
+        spec.model_copy(update={"pilot": spec.pilot.model_copy(update={"gain": float(g)})})
+        for g in gains
+    ]
+    rows = [o.row for o in fly_batch(specs)]
+    return np.array([r.get("pio_level_pct", np.nan) if r["status"] == "ok" else np.inf
+                     for r in rows])  # fmt: skip
+
+
+def onset_key(reference: RunSpec) -> str:
+    """Scenarios that differ only in name, seed or gain share one onset search."""
+    return reference.model_copy(update={"seed": 0}).run_id()
+
+
+def with_gain(spec: RunSpec, gain: float) -> RunSpec:
+    """``spec`` flown at pilot gain ``gain`` (and no onset factor left to resolve)."""
+    pilot = spec.pilot.model_copy(update={"gain": float(gain), "gain_onset_factor": None})
+    return spec.model_copy(update={"pilot": pilot})
+
+
+def resolve_onsets(
+    runs: list[RunSpec], bases: list[RunSpec], config: OnsetConfig
+) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, OnsetResult]]]:
+    """Replace every ``gain_onset_factor`` by ``factor × onset gain`` of its scenario.
+
+    Returns the resolved runs and, per reference run id, the reference and its onset.
+    Each scenario's onset is searched once; a scenario whose pilot never reaches PIO in
+    the searched range is a user error (widen ``onset.gain_max``).
+    """
+    found: dict[str, tuple[RunSpec, OnsetResult]] = {}
+    resolved = []
+    for run, base in zip(runs, bases, strict=True):
+        factor = run.pilot.gain_onset_factor
+        if factor is None:
+            resolved.append(run)
+            continue
+        reference = with_gain(base, config.gain_min)
+        key = onset_key(reference)
+        if key not in found:
+            found[key] = (reference, find_onset(reference, config))
+        onset = found[key][1]
+        if onset.gain is None or onset.lower is None:
+            raise UserError(
+                f"scenario {base.name!r}: no PIO onset of pilot {base.pilot.model!r} in "
+                f"[{config.gain_min}, {config.gain_max}] (level {onset.level_lower_pct:.3g} % "
+                f"at the top); widen onset.gain_min/gain_max or set pilot.gain"
+            )
+        pilot = run.pilot.model_copy(update={"gain": factor * onset.gain})
+        resolved.append(run.model_copy(update={"pilot": pilot}))
+    return resolved, found
