@@ -1,0 +1,67 @@
+"""``harness check FILE [FILE...] [--out DIR]``: fly campaigns and check their ``expect:``.
+
+Every file is loaded and its expectations validated before anything flies (a mistake
+exits 2). Runs already in the results directory are reused, so checking right after
+``harness run`` flies nothing. Prints PASS or FAIL per expectation, with the offending
+runs; exits 1 if any fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from harness.campaign import Campaign, load_campaign
+from harness.execute import Options, run_campaign
+from harness.expect import CheckResult, evaluate, results_of, validate_expectations
+
+EXIT_FAILED = 1
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("check", help="fly campaigns and check their expect: blocks")
+    p.add_argument("campaigns", type=Path, nargs="+", metavar="FILE", help="campaign YAML files")
+    p.add_argument("--out", type=Path, help="results directory (default: out/<campaign name>); "
+                   "with several files, DIR/<campaign name>")  # fmt: skip
+    p.add_argument("--workers", type=int, default=0, help="local processes (default: all cores)")
+    p.add_argument("--dask", metavar="ADDRESS", help="Dask scheduler address, or local:N")
+    p.add_argument("--yes", action="store_true", help="run even if above the file's max_runs")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    loaded = []
+    for path in args.campaigns:  # all validated before the first run
+        campaign = load_campaign(path)
+        loaded.append((campaign, validate_expectations(campaign)))
+    failed = passed = 0
+    for campaign, expectations in loaded:
+        if not expectations:
+            print(f"{campaign.path}: no expect: block, nothing to check")
+            continue
+        options = Options(out=_out(args, campaign), workers=args.workers, dask=args.dask,
+                          yes=args.yes, progress=not args.quiet)  # fmt: skip
+        table = results_of(campaign, run_campaign(campaign, options))
+        for exp in expectations:
+            result = evaluate(exp, table)
+            print(_line(campaign, result))
+            passed += result.passed
+            failed += not result.passed
+    if passed or failed:
+        print(f"{passed} passed, {failed} failed")
+    return EXIT_FAILED if failed else 0
+
+
+def _out(args: argparse.Namespace, campaign: Campaign) -> Path:
+    if args.out is None:
+        return Path("out") / campaign.name
+    return args.out / campaign.name if len(args.campaigns) > 1 else args.out
+
+
+def _line(campaign: Campaign, result: CheckResult) -> str:
+    exp = result.expectation
+    if result.passed:
+        return f"PASS {campaign.path.name}::{exp.name}"
+    body = result.message.split("\n", 1)[1] if "\n" in result.message else ""
+    return f"FAIL {campaign.path.name}::{exp.name} ({exp.label})\n{body}".rstrip()
