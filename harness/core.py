@@ -127,7 +127,8 @@ class Record:
     def member(self, i: int) -> Record:
         """The record of one member as a batch of one."""
         n = int(self.n_valid[i])
-        return Record(self.dt_s, list(self.signals), self.data[:n, :, i : i + 1].copy())
+        data = self.data[:n, :, i : i + 1].copy()
+        return Record(self.dt_s, list(self.signals), data, None, self.failure, self.failure_time_s)
 
     def to_frame(self, member: int = 0) -> pd.DataFrame:
         """Columns ``time_s`` and one per signal."""
