@@ -25,7 +25,7 @@ from harness.errors import UserError, location
 from harness.expect_parse import ExpectSpec, Expr, ExprError, check_column, dotted, parse
 from harness.rover import FLAG_NAMES
 from harness.spec import flat_params
-from harness.yamlfile import format_error, line_of
+from harness.yamlfile import describe_error, line_of
 
 RESULT_COLUMNS = (
     "run_id", "status", "reason", "pio_level_pct",
@@ -118,7 +118,7 @@ def _expectation(
     try:
         spec = ExpectSpec.model_validate({"check": raw} if isinstance(raw, str) else raw)
     except ValidationError as exc:
-        raise UserError(format_error(exc, path, lines, ExpectSpec, ("expect", i))) from None
+        raise UserError(_explain(exc, campaign, i)) from None
     name = spec.name or spec.check.strip()
     line = line_of(lines, ("expect", i))
 
@@ -140,6 +140,16 @@ def _expectation(
         except ExprError as exc:
             raise refuse("by", exc) from None
     return Expectation(name, check, where, tuple(spec.by), spec.slow, path, line, i)
+
+
+def _explain(exc: ValidationError, campaign: Campaign, i: int) -> str:
+    out = []
+    for err in exc.errors():
+        loc, msg = describe_error(err, ExpectSpec)
+        line = line_of(campaign.lines, ("expect", i, *loc))
+        key = ".".join([f"expect[{i}]", *map(str, loc)])
+        out.append(f"{location(campaign.path, line, key)}: {msg}")
+    return "\n".join(out)
 
 
 def check_campaign(campaign: Campaign, table: pd.DataFrame) -> list[CheckResult]:
@@ -178,7 +188,8 @@ def evaluate(expectation: Expectation, table: pd.DataFrame) -> CheckResult:
         except Exception as exc:
             return _result(exp, False, [*head, f"cannot evaluate where: {exc}"], table.iloc[:0])
     if table.empty:
-        return _result(exp, False, [*head, "no run matches where"], table)
+        why = "no run matches where" if exp.where else "no runs in the results"
+        return _result(exp, False, [*head, why], table)
     groups = table.groupby(list(exp.by), dropna=False, sort=False) if exp.by else [((), table)]
     notes, blamed = [], []
     for key, group in groups:

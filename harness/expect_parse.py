@@ -255,13 +255,13 @@ class _Checker:
         if len(node.args) not in nargs:
             raise ExprError(f"{call!r}: {name}() takes {' or '.join(map(str, nargs))} argument")
         for arg in node.args:
+            self.visit(arg, in_aggregate=in_aggregate or name in AGGREGATES)
             if name in CONDITIONS and not is_condition(arg):
                 raise ExprError(f"{call!r}: {name}() needs a condition on each run")
-            self.visit(arg, in_aggregate=in_aggregate or name in AGGREGATES)
         for kw in node.keywords:
             if kw.arg != "where" or name not in AGGREGATES:
                 what = f"keyword {kw.arg!r}" if kw.arg else "**"
                 raise ExprError(f"{call!r}: {what} not allowed (aggregates take where=...)")
+            self.visit(kw.value, in_aggregate=True)
             if not is_condition(kw.value):
                 raise ExprError(f"{call!r}: where= needs a condition")
-            self.visit(kw.value, in_aggregate=True)
