@@ -129,7 +129,7 @@ def _validated(
     point: SweepPoint,
 ) -> RunSpec:
     """Validate one run; an error points at the line that set the offending key."""
-    data = {"name": name, **data}
+    data = {**data, "name": name}
     try:
         spec = RunSpec.model_validate(data)
     except ValidationError as exc:

@@ -23,6 +23,7 @@ from tqdm import tqdm
 
 from harness.campaign import Campaign
 from harness.errors import UserError
+from harness.onset import onset_table, resolve_onsets
 from harness.runner import MAX_BATCH, batches, fly_batch
 from harness.spec import RunSpec
 from harness.store import ResultsStore
@@ -52,6 +53,9 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
         )
     store = ResultsStore(options.out, campaign.name, fresh=options.fresh)
     try:
+        runs, onsets = resolve_onsets(runs, campaign.bases, campaign.keys.onset)
+        if onsets:
+            store.set_meta("onsets", onset_table(onsets))
         done = store.done()
         pending = [s for s in _unique(runs) if s.run_id() not in done]
         workers = options.workers or os.cpu_count() or 1

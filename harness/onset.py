@@ -8,6 +8,7 @@ runs, so a search costs a handful of batched simulations.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -121,3 +122,20 @@ def resolve_onsets(
         pilot = run.pilot.model_copy(update={"gain": factor * onset.gain})
         resolved.append(run.model_copy(update={"pilot": pilot}))
     return resolved, found
+
+
+def onset_table(found: dict[str, tuple[RunSpec, OnsetResult]]) -> list[dict[str, Any]]:
+    """One row per onset search: scenario, pilot, bracket and levels (for the report)."""
+    return [
+        {
+            "scenario": ref.name,
+            "pilot": ref.pilot.model,
+            "onset_gain": res.gain,
+            "lower": res.lower,
+            "upper": res.upper,
+            "level_lower_pct": res.level_lower_pct,
+            "level_upper_pct": res.level_upper_pct,
+            "runs": res.runs,
+        }
+        for ref, res in found.values()
+    ]

@@ -72,6 +72,19 @@ class ResultsStore:
         row = self.db.execute("SELECT value FROM meta WHERE key = 'campaign'").fetchone()
         return row[0] if row else None
 
+    def set_meta(self, key: str, value: Any) -> None:
+        """Store a JSON-serialisable value under ``key`` (e.g. the onset gains found)."""
+        with self.db:
+            self.db.execute(
+                "INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                (key, json.dumps(value, default=_plain)),
+            )
+
+    def meta(self, key: str) -> Any:
+        """The value stored under ``key``, or None."""
+        row = self.db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return json.loads(row[0]) if row else None
+
     def done(self) -> set[str]:
         """Ids of the runs already stored."""
         return {r[0] for r in self.db.execute("SELECT run_id FROM runs")}
