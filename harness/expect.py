@@ -33,6 +33,12 @@ RESULT_COLUMNS = (
     "pio_intervals", "rms_theta_err_deg", "max_abs_q_deg_s", "wall_time_s",
     "duration_flown_s", "recording",
 )  # fmt: skip
+# Columns the ``score`` of a plant kind's builder adds (harness.build.BUILDERS).
+PLANT_COLUMNS = {
+    "linear": ("open_loop_max_real", "closed_loop_max_real"),
+    "piezo": ("max_err_um", "max_err_pct", "rms_err_um", "max_err_true_um",
+              "rms_err_true_um", "max_abs_s_um", "v_min_volt", "v_max_volt"),
+}  # fmt: skip
 _EXTRA_COLUMNS: set[str] = set()
 MAX_SHOWN = 20  # offending runs listed in a message
 COMPARE = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
@@ -87,7 +93,9 @@ class CheckResult:
 def known_columns(campaign: Campaign) -> set[str]:
     """Result columns plus every parameter path of the campaign's runs."""
     params = {key for spec in campaign.runs for key in flat_params(spec)}
-    return {"name", *RESULT_COLUMNS, *_EXTRA_COLUMNS, *params}
+    plants = {spec.plant.kind for spec in campaign.runs}
+    scored = {c for kind in plants for c in PLANT_COLUMNS.get(kind, ())}
+    return {"name", *RESULT_COLUMNS, *_EXTRA_COLUMNS, *scored, *params}
 
 
 def validate_expectations(campaign: Campaign) -> list[Expectation]:

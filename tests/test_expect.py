@@ -14,7 +14,7 @@ from harness.campaign import load_campaign
 from harness.cli import main
 from harness.errors import UserError
 from harness.execute import Options, run_campaign
-from harness.expect import check_campaign, validate_expectations
+from harness.expect import check_campaign, known_columns, validate_expectations
 
 pytest_plugins = ["pytester"]
 
@@ -57,6 +57,11 @@ def table(tmp_path_factory: pytest.TempPathFactory) -> pd.DataFrame:
     tmp = tmp_path_factory.mktemp("base")
     path = write(tmp)
     return run_campaign(load_campaign(path), Options(out=tmp / "out", progress=False))
+
+
+def test_every_result_column_is_known_to_checks(tmp_path, table):
+    # A column a runner or plant adds must be declared, or checks cannot name it.
+    assert set(table.columns) <= known_columns(load_campaign(write(tmp_path)))
 
 
 def check(tmp_path: Path, table: pd.DataFrame, *entries: str):
