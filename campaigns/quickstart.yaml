@@ -21,3 +21,19 @@ scenarios:
     pilot: {model: precision, gain: 2.0}
   - name: precision high
     pilot: {model: precision, gain: 8.0}
+# Scenario checks: `harness check campaigns/quickstart.yaml` or `pytest campaigns/`
+# (docs/scenario_checks.md).
+expect:
+  - name: every run finishes
+    check: all(status == "ok")
+  - name: no PIO at the low gains
+    where: name in ["tustin low", "crossover low", "precision low"]
+    check: all(pio_level_pct == 0)
+  - name: PIO at the high gains
+    where: name in ["tustin high", "crossover high", "precision high"]
+    check: all(pio_level_pct > 50)
+  - name: PIO only above the gains without it, per pilot
+    by: pilot.model
+    check: min(pilot.gain, where=pio_level_pct > 0) > max(pilot.gain, where=pio_level_pct == 0)
+  - name: the closed loop is stable
+    check: all(closed_loop_max_real < 0)
