@@ -14,18 +14,20 @@ import ast
 import operator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 from pydantic import ValidationError
 
-from harness.campaign import Campaign
 from harness.errors import UserError, location
 from harness.expect_parse import ExpectSpec, Expr, ExprError, check_column, dotted, parse
 from harness.rover import FLAG_NAMES
 from harness.spec import flat_params
 from harness.yamlfile import describe_error, line_of
+
+if TYPE_CHECKING:  # harness.campaign may then validate expectations as it loads
+    from harness.campaign import Campaign
 
 RESULT_COLUMNS = (
     "run_id", "status", "reason", "pio_level_pct",
