@@ -16,6 +16,8 @@ import pandas as pd
 
 from harness.core import Block, Record, Simulation
 from harness.errors import UserError
+from harness.piezo.bandwidth import crossing_hz, sine_amplitude, sweep_ratios
+from harness.piezo.bandwidth import score_columns as amplitude_columns
 from harness.piezo.config import PiezoScenario, ReferenceConfig, load_plant, plant_path
 from harness.piezo.hysteresis import Identification, PIModel, identify, inverse
 from harness.piezo.ismc import InverseFeedforward, IsmcController
@@ -105,7 +107,9 @@ def score_piezo(record: Record, scenario: PiezoScenario, member: int = 0) -> dic
 
     ``max_err_um``/``rms_err_um`` on the measured displacement, ``*_true_um`` on the
     true one, ``max_err_pct`` relative to the reference peak-to-peak (2·amp: the
-    paper's % are of its 90 µm), ``max_abs_s_um`` the sliding variable.
+    paper's % are of its 90 µm), ``max_abs_s_um`` the sliding variable; then
+    ``harness.piezo.bandwidth.score_columns``: ``amp_meas_nm``, ``amp_true_nm``,
+    ``amp_ratio`` (sine runs) or ``bandwidth_hz`` (sweep runs).
     """
     t = record.time_s[: record.n_valid[member]]
     sel = t >= scenario.score_from_s - 1e-12
@@ -127,6 +131,13 @@ def score_piezo(record: Record, scenario: PiezoScenario, member: int = 0) -> dic
         "max_abs_s_um": float(np.max(np.abs(record.signal("s_m", member)[sel]))) * 1e6,
         "v_min_volt": float(np.min(record.signal("v_volt", member)[sel])),
         "v_max_volt": float(np.max(record.signal("v_volt", member)[sel])),
+        **amplitude_columns(
+            t,
+            record.signal("y_meas_m", member)[: t.size],
+            record.signal("y_m", member)[: t.size],
+            scenario.reference,
+            scenario.score_from_s,
+        ),
     }
 
 
@@ -169,12 +180,7 @@ def profile(**kw) -> pd.DataFrame:
     return pd.DataFrame([{"experiment": "profile", **row, "paper_max_err_um": 0.39}])
 
 
-def _fit_sine(t: np.ndarray, y: np.ndarray, freq_hz: float) -> float:
-    """Amplitude of the ``freq_hz`` component of ``y`` (least squares with an offset)."""
-    ph = 2.0 * np.pi * freq_hz * t
-    a = np.column_stack([np.ones_like(t), np.cos(ph), np.sin(ph)])
-    coef = np.linalg.lstsq(a, y, rcond=None)[0]
-    return float(np.hypot(coef[1], coef[2]))
+_fit_sine = sine_amplitude  # older name, kept for callers
 
 
 def resolution(amp_m: float = 10e-9, freq_hz: float = 5.0, **kw) -> pd.DataFrame:
@@ -184,17 +190,9 @@ def resolution(amp_m: float = 10e-9, freq_hz: float = 5.0, **kw) -> pd.DataFrame
     )
     opts = {"duration_s": 1.1, "score_from_s": 0.3, **kw}
     s = PiezoScenario(reference=ref, **opts)
-    rec = run_batch([s])
-    sel = rec.time_s >= s.score_from_s
-    t = rec.time_s[sel] - ref.ramp_s
-    ym = rec.signal("y_meas_m")[sel]
-    y = rec.signal("y_m")[sel]
-    row = score_piezo(rec, s)
+    row = score_piezo(run_batch([s]), s)
     row.update(
-        amp_cmd_nm=amp_m * 1e9,
-        amp_meas_nm=_fit_sine(t, -ym, freq_hz) * 1e9,
-        amp_true_nm=_fit_sine(t, -y, freq_hz) * 1e9,
-        noise_std_nm=load_plant(s.plant_file).sensor.noise_std_m * 1e9,
+        amp_cmd_nm=amp_m * 1e9, noise_std_nm=load_plant(s.plant_file).sensor.noise_std_m * 1e9
     )
     return pd.DataFrame([{"experiment": "resolution", **row}])
 
@@ -218,26 +216,5 @@ def bandwidth(
     )  # fmt: skip
     s = PiezoScenario(reference=ref, duration_s=sweep_s + ramp_s, score_from_s=0.0, **kw)
     rec = run_batch([s])
-    keep = rec.time_s >= ramp_s - 1e-12
-    t = rec.time_s[keep] - ramp_s
-    rate = (freq_end_hz - freq_start_hz) / sweep_s
-    phase_cyc = freq_start_hz * t + 0.5 * rate * t * t
-    cycle = np.floor(phase_cyc).astype(int)
-    ym = rec.signal("y_meas_m")[keep]
-    rows = []
-    for c in range(1, int(cycle[-1])):
-        sel = cycle == c
-        ph = 2.0 * np.pi * phase_cyc[sel]
-        a = np.column_stack([np.ones(sel.sum()), np.cos(ph), np.sin(ph)])
-        coef = np.linalg.lstsq(a, ym[sel], rcond=None)[0]
-        f_mid = freq_start_hz + rate * float(np.mean(t[sel]))
-        rows.append({"freq_hz": f_mid, "ratio": float(np.hypot(coef[1], coef[2])) / ref.amp_m})
-    table = pd.DataFrame(rows)
-    below = np.flatnonzero(table["ratio"].to_numpy() < 1.0 / np.sqrt(2.0))
-    if below.size == 0 or below[0] == 0:
-        return float("nan"), table
-    i = int(below[0])
-    f0, f1 = table["freq_hz"].iloc[i - 1], table["freq_hz"].iloc[i]
-    r0, r1 = table["ratio"].iloc[i - 1], table["ratio"].iloc[i]
-    f_bw = f0 + (1.0 / np.sqrt(2.0) - r0) * (f1 - f0) / (r1 - r0)
-    return float(f_bw), table
+    table = sweep_ratios(rec.time_s, rec.signal("y_meas_m"), ref)
+    return crossing_hz(table), table
