@@ -14,6 +14,7 @@ from harness.config import Section, kind_of
 from harness.jsbsim_plant import JSBSimConfig
 from harness.linear747 import AIRCRAFT_MODELS, derivatives
 from harness.lqr import LQRConfig
+from harness.mmrac import MMRACConfig
 from harness.piezo.config import ReferenceConfig
 from harness.rover import RoverThresholds
 from harness.task import TaskConfig
@@ -90,7 +91,9 @@ class RunSpec(Section):
     aircraft: AircraftConfig = AircraftConfig()
     actuator: ActuatorConfig = ActuatorConfig()
     controller: Annotated[
-        Annotated[LQRConfig, Tag("lqr")] | Annotated[IsmcControllerConfig, Tag("ismc")],
+        Annotated[LQRConfig, Tag("lqr")]
+        | Annotated[MMRACConfig, Tag("mmrac")]
+        | Annotated[IsmcControllerConfig, Tag("ismc")],
         Discriminator(kind_of("lqr")),
     ] = LQRConfig()
     pilot: PilotConfig = PilotConfig()

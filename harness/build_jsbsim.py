@@ -1,0 +1,50 @@
+"""Stage 2 wiring: task → pilot → M-MRAC (or fixed LQR gains) → actuator → JSBSim.
+
+The reference model and the initial gains come from the linear model of the run's
+``aircraft:`` section (possibly altered derivatives); the elevator trim and the
+actuator's centre come from JSBSim's own trim at the ``plant:`` condition.
+"""
+
+from __future__ import annotations
+
+from harness.actuator import Actuator
+from harness.build import pilot_blocks
+from harness.core import Block, Simulation
+from harness.errors import UserError
+from harness.jsbsim_plant import JSBSimPlant
+from harness.linear747 import build_model
+from harness.lqr import ServoBlock, design_servo
+from harness.mmrac import MMRACBlock, MMRACConfig, design_mmrac
+from harness.spec import RunSpec
+
+
+def controller_block(spec: RunSpec, trim_rad: float) -> Block:
+    """The run's elevator law about ``trim_rad`` (rad): ``mmrac`` or fixed-gain ``lqr``."""
+    model = build_model(spec.aircraft.model, **spec.aircraft.derivatives)
+    ctrl = spec.controller
+    if isinstance(ctrl, MMRACConfig):
+        return MMRACBlock([design_mmrac(model, ctrl, spec.dt_s)], spec.dt_s, trim_rad)
+    if ctrl.kind == "lqr":
+        servo = design_servo(model, ctrl)
+        return ServoBlock([servo], [ctrl.k_stick_deg], spec.dt_s, trim_rad)
+    raise UserError(
+        f"controller.kind {ctrl.kind!r} cannot fly plant.kind 'jsbsim'; allowed: lqr, mmrac"
+    )
+
+
+def build_jsbsim(specs: list[RunSpec]) -> Simulation:
+    """One JSBSim run (a batch of one). Raises ``TrimError`` if JSBSim cannot trim."""
+    if len(specs) != 1:
+        raise ValueError(f"JSBSim runs are built one at a time, got {len(specs)} specs")
+    spec = specs[0]
+    plant = JSBSimPlant(spec.plant, n=1, dt_s=spec.dt_s)
+    trim_rad = plant.elevator_trim_rad
+    task, pilot = pilot_blocks(specs)
+    blocks = [
+        task,
+        pilot,
+        controller_block(spec, trim_rad),
+        Actuator([spec.actuator], spec.dt_s, centre_rad=trim_rad),
+        plant,
+    ]
+    return Simulation(blocks, spec.dt_s)
