@@ -17,14 +17,15 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, field_validator
 
 from harness.config import Section
 from harness.errors import UserError, location
+from harness.expect_parse import ExpectSpec
 from harness.onset_config import OnsetConfig
 from harness.spec import RunSpec
 from harness.sweep import SweepConfig, SweepPoint, expand_sweep
-from harness.yamlfile import describe_error, format_error, line_of, load
+from harness.yamlfile import describe_error, dotted, format_error, line_of, load
 
 NO_SWEEP = SweepPoint({}, "", ())
 RecordPolicy = Literal["none", "all", "pio", "failed"]
@@ -41,8 +42,16 @@ class CampaignKeys(Section):
     record: RecordPolicy = "pio"
     max_runs: int = Field(5000, gt=0, description="refuse larger campaigns without --yes")
     plugins: list[str] = Field(default_factory=list, description="modules to import first")
-    expect: list[Any] = Field(default_factory=list)
+    expect: list[ExpectSpec] = Field(default_factory=list)
     onset: OnsetConfig = OnsetConfig()
+
+    @field_validator("expect", mode="before")
+    @classmethod
+    def _bare_checks(cls, value: Any) -> Any:
+        """A bare string is shorthand for ``{check: ...}``."""
+        if isinstance(value, list):
+            return [{"check": v} if isinstance(v, str) else v for v in value]
+        return value
 
 
 CAMPAIGN_KEYS = set(CampaignKeys.model_fields) - {"name", "seed"}
@@ -93,7 +102,11 @@ def load_campaign(path: str | Path) -> Campaign:
             raise UserError(f"{location(path, line, 'plugins')}: cannot import: {exc}") from None
     defaults = {k: v for k, v in data.items() if k in RUN_KEYS}
     runs, bases = expand(path, keys, defaults, lines)
-    return Campaign(path, keys, runs, bases, lines, defaults)
+    campaign = Campaign(path, keys, runs, bases, lines, defaults)
+    from harness.expect import validate_expectations  # expect reads Campaign: import late
+
+    validate_expectations(campaign)
+    return campaign
 
 
 def expand(
@@ -176,7 +189,7 @@ def _explain(
     out = []
     for err in exc.errors():
         loc, msg = describe_error(err, RunSpec)
-        key = ".".join(str(p) for p in loc)
+        key = dotted(loc)
         axis = next((a for a in point.axes if tuple(a.split(".")) == loc[: a.count(".") + 1]), None)
         if axis is not None:
             line = line_of(lines, ("sweep", "axes", axis))

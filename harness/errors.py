@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 
-class UserError(Exception):
-    """Bad input from a user (file, key, value). The message says what is allowed."""
+class UserError(ValueError):
+    """Bad input from a user (file, key, value). The message says what is allowed.
+
+    A ``ValueError``, so that raised inside a pydantic validator it becomes a validation
+    error with the file's line and key.
+    """
 
 
 def location(path: str, line: int | None, key: str | None) -> str:

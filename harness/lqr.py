@@ -4,6 +4,10 @@ Augmented state ``[x; z]`` with ``z' = r - C x`` (C picks θ or q); control
 ``u = -K_x x - K_z z`` from ``control.lqr``. The closed loop
 ``x_m' = A_m x_m + B_m r`` is the M-MRAC reference model. python-control's own
 ``integral_action`` integrates ``C x`` instead, which flips the sign of ``K_z``.
+
+With ``track: q`` the integral of the rate error is an attitude error, and ``theta + z``
+is an integrator that ``r`` cannot reach: the servo then holds a rate only while the
+attitude weight lets it. The unit DC gain of the tests holds for ``track: theta``.
 """
 
 from __future__ import annotations

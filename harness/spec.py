@@ -65,6 +65,12 @@ class PilotConfig(Section):
         "without its sweep values (resolved before the campaign runs; gain is then ignored)",
     )
 
+    @field_validator("model")
+    @classmethod
+    def _known_model(cls, name: str) -> str:
+        pilot_model(name)  # raises with the nearest name
+        return name
+
     @model_validator(mode="after")
     def _params(self) -> PilotConfig:
         self.params = pilot_model(self.model).model_validate(self.params).model_dump()

@@ -105,9 +105,17 @@ def format_error(
     out = []
     for err in exc.errors():
         loc, msg = describe_error(err, model)
-        key = ".".join(str(p) for p in loc)
+        key = dotted(loc)
         out.append(f"{location(file, line_of(lines, (*prefix, *loc)), key)}: {msg}")
     return "\n".join(out)
+
+
+def dotted(loc: Path_) -> str:
+    """``("expect", 0, "check")`` as ``expect[0].check``."""
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
 
 
 def describe_error(err: dict[str, Any], model: type[BaseModel]) -> tuple[Path_, str]:

@@ -44,8 +44,16 @@ def test_changing_czde_changes_b_by_the_formula():
     fc, geo = data["flight_condition"], data["geometry"]
     base, changed = build_model(), build_model(Czde=0.0)
     m = geo["weight_n"] / fc["g_m_s2"]
-    zwd = 0.25 * fc["rho_kg_m3"] * geo["chord_m"] * geo["wing_area_m2"] * data["derivatives"]["Czad"]
-    zd = 0.5 * fc["rho_kg_m3"] * fc["u0_m_s"] ** 2 * geo["wing_area_m2"] * data["derivatives"]["Czde"]
+    zwd = (
+        0.25 * fc["rho_kg_m3"] * geo["chord_m"] * geo["wing_area_m2"] * data["derivatives"]["Czad"]
+    )
+    zd = (
+        0.5
+        * fc["rho_kg_m3"]
+        * fc["u0_m_s"] ** 2
+        * geo["wing_area_m2"]
+        * data["derivatives"]["Czde"]
+    )
     assert base.B[1] - changed.B[1] == pytest.approx(zd / (m - zwd), rel=1e-12)
 
 

@@ -8,7 +8,14 @@ import pytest
 
 from harness.core import Block, Simulation
 from harness.errors import UserError
-from pilots.base import PILOT_MODELS, PilotBlock, PilotModel, discretise, pilot_model, register_pilot
+from pilots.base import (
+    PILOT_MODELS,
+    PilotBlock,
+    PilotModel,
+    discretise,
+    pilot_model,
+    register_pilot,
+)
 
 DT = 1.0 / 120.0
 
