@@ -197,20 +197,28 @@ def design_mmrac(model: LinearModel, config: MMRACConfig, dt_s: float) -> MMRACD
 # Columns of the per-member state array.
 XM, Z, KX, KR = 0, 5, 6, 11
 N_STATE = 12
+# Columns of the per-member parameter row: one array, so a tick's call into the kernel
+# type-checks few arguments (numba's dispatch costs ~0.1 µs per argument).
+P_DT, P_TRIM, P_KSTICK, P_GR, P_KRB, P_PB, P_GX, P_KX0, P_KXB, P_AD, P_BD = (
+    0, 1, 2, 3, 4, 5, 10, 15, 20, 25, 50,
+)  # fmt: skip
+N_PARAM = 80
 
 
 @njit(cache=True)
-def _mmrac_step(dt, track, trim, k_stick, Ad, Bd, PB, gx, gr, kx0, kxb, krb, s, p, du, w, q, th, y):
+def _mmrac_step(track, par, s, p, du, w, q, th, y):
     xb = np.empty(5)
     xm = np.empty(5)
     for j in range(s.shape[0]):
-        r = -k_stick[j] * p[j]
+        a = par[j]
+        dt = a[P_DT]
+        r = -a[P_KSTICK] * p[j]
         xb[0], xb[1], xb[2], xb[3], xb[4] = du[j], w[j], q[j], th[j], s[j, Z]
-        de = trim + s[j, KR] * r
+        de = a[P_TRIM] + s[j, KR] * r
         ePB = 0.0
         for i in range(5):
             de += s[j, KX + i] * xb[i]
-            ePB += (xb[i] - s[j, XM + i]) * PB[j, i]
+            ePB += (xb[i] - s[j, XM + i]) * a[P_PB + i]
         y[0, j] = r
         y[1, j] = de
         y[2, j] = s[j, XM + 3]
@@ -220,20 +228,36 @@ def _mmrac_step(dt, track, trim, k_stick, Ad, Bd, PB, gx, gr, kx0, kxb, krb, s, 
         y[9, j] = s[j, KR]
         # Adaptation (forward Euler), then projection onto the gain box.
         for i in range(5):
-            k = s[j, KX + i] - dt * gx[j, i] * xb[i] * ePB
-            lo, hi = kx0[j, i] - kxb[j, i], kx0[j, i] + kxb[j, i]
+            k = s[j, KX + i] - dt * a[P_GX + i] * xb[i] * ePB
+            lo, hi = a[P_KX0 + i] - a[P_KXB + i], a[P_KX0 + i] + a[P_KXB + i]
             s[j, KX + i] = lo if k < lo else (hi if k > hi else k)
-        k = s[j, KR] - dt * gr[j] * r * ePB
-        s[j, KR] = -krb[j] if k < -krb[j] else (krb[j] if k > krb[j] else k)
-        # Reference model, exact ZOH with r and x̄ held.
+        k = s[j, KR] - dt * a[P_GR] * r * ePB
+        krb = a[P_KRB]
+        s[j, KR] = -krb if k < -krb else (krb if k > krb else k)
+        # Reference model, exact ZOH with r and x̄ held: x_m+ = Ad x_m + Bd [r; x̄].
         for i in range(5):
             xm[i] = s[j, XM + i]
         for i in range(5):
-            v = Bd[j, i, 0] * r
+            v = a[P_BD + 6 * i] * r
             for c in range(5):
-                v += Ad[j, i, c] * xm[c] + Bd[j, i, 1 + c] * xb[c]
+                v += a[P_AD + 5 * i + c] * xm[c] + a[P_BD + 6 * i + 1 + c] * xb[c]
             s[j, XM + i] = v
         s[j, Z] += dt * (r - xb[track])
+
+
+def pack(design: MMRACDesign, dt_s: float, trim_rad: float) -> np.ndarray:
+    """One member's parameter row for the kernel (layout ``P_*``)."""
+    row = np.zeros(N_PARAM)
+    row[[P_DT, P_TRIM, P_KSTICK, P_GR, P_KRB]] = (
+        dt_s, trim_rad, design.k_stick_rad, design.gamma_r, design.kr_bound,
+    )  # fmt: skip
+    row[P_PB : P_PB + 5] = design.PB
+    row[P_GX : P_GX + 5] = design.gamma_x
+    row[P_KX0 : P_KX0 + 5] = design.kx0
+    row[P_KXB : P_KXB + 5] = design.kx_bound
+    row[P_AD : P_AD + 25] = design.Ad.ravel()
+    row[P_BD : P_BD + 30] = design.Bd.ravel()
+    return row
 
 
 class MMRACBlock(Block):
@@ -266,15 +290,8 @@ class MMRACBlock(Block):
         self.track = designs[0].servo.track
         self.designs = designs
         self.dt_s, self.trim_rad = float(dt_s), float(trim_rad)
-        self.k_stick_rad = np.array([d.k_stick_rad for d in designs])
-        self.Ad = np.stack([d.Ad for d in designs])
-        self.Bd = np.stack([d.Bd for d in designs])
-        self.PB = np.stack([d.PB for d in designs])
-        self.gamma_x = np.stack([d.gamma_x for d in designs])
-        self.gamma_r = np.array([d.gamma_r for d in designs])
-        self.kx0 = np.stack([d.kx0 for d in designs])
-        self.kx_bound = np.stack([d.kx_bound for d in designs])
-        self.kr_bound = np.array([d.kr_bound for d in designs])
+        self.params = np.stack([pack(d, dt_s, trim_rad) for d in designs])
+        self.kx0 = self.params[:, P_KX0 : P_KX0 + 5]
 
     def reset(self, rngs: list[np.random.Generator]) -> np.ndarray:
         """State ``(n, 12)``: x_m (5), z, K_x (5), K_r; starts at trim with the LQR gains."""
@@ -283,7 +300,4 @@ class MMRACBlock(Block):
         return state
 
     def step(self, k: int, state: np.ndarray, u: np.ndarray, y: np.ndarray) -> None:
-        _mmrac_step(
-            self.dt_s, self.track, self.trim_rad, self.k_stick_rad, self.Ad, self.Bd, self.PB,
-            self.gamma_x, self.gamma_r, self.kx0, self.kx_bound, self.kr_bound, state, *u, y,
-        )  # fmt: skip
+        _mmrac_step(self.track, self.params, state, *u, y)
