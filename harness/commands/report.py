@@ -1,0 +1,31 @@
+"""``harness report OUT [--margin POINTS] [--no-fly]``: write ``OUT/report.md`` and
+``OUT/figures/*.png`` from a campaign's results in ``OUT``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from harness.errors import UserError
+from harness.report import write_report
+from harness.report.stage1 import MARGIN_PP
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="write OUT/report.md and figures from a campaign's results")
+    p.add_argument("out", type=Path, metavar="OUT", help="results directory of `harness run`")
+    p.add_argument("--margin", type=float, default=MARGIN_PP, metavar="POINTS",
+                   help="level change (percentage points) that counts as raising or lowering "
+                   f"proneness (default {MARGIN_PP})")  # fmt: skip
+    p.add_argument("--no-fly", action="store_true",
+                   help="skip the time-history figures (they re-fly a few runs)")  # fmt: skip
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not math.isfinite(args.margin) or args.margin < 0:
+        raise UserError(f"--margin must be a number >= 0 (percentage points), got {args.margin}")
+    path = write_report(args.out, margin_pp=args.margin, fly=not args.no_fly)
+    print(f"report: {path} (figures in {path.parent / 'figures'})")
+    return 0

@@ -1,0 +1,141 @@
+"""Report figures (PNG, matplotlib "Agg"): level against swept values, time histories.
+
+Figures have fixed sizes (no tight bounding box), so a PNG's pixel size is known from
+its kind: ``DPI`` times the figure size in inches.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+DPI = 100
+GRID_COLS = 4
+PANEL_IN = (3.5, 2.6)  # one subplot of a grid (width, height)
+TIME_IN = (10.0, 9.0)
+PIO_SCALE = 10.0  # the paper's figures plot 10 x the PIO signal
+
+
+def grid_size_px(n_panels: int) -> tuple[int, int]:
+    """(width, height) in pixels of a grid figure with ``n_panels`` subplots."""
+    cols = min(GRID_COLS, max(1, n_panels))
+    rows = math.ceil(max(1, n_panels) / cols)
+    return round(cols * PANEL_IN[0] * DPI), round(rows * PANEL_IN[1] * DPI)
+
+
+def time_size_px() -> tuple[int, int]:
+    """(width, height) in pixels of a time-history figure."""
+    return round(TIME_IN[0] * DPI), round(TIME_IN[1] * DPI)
+
+
+def _grid(n_panels: int, title: str) -> tuple[plt.Figure, list[plt.Axes]]:
+    cols = min(GRID_COLS, max(1, n_panels))
+    rows = math.ceil(max(1, n_panels) / cols)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(cols * PANEL_IN[0], rows * PANEL_IN[1]), dpi=DPI, squeeze=False
+    )
+    flat = list(axes.ravel())
+    for ax in flat[n_panels:]:
+        ax.set_visible(False)
+    fig.suptitle(title)
+    return fig, flat[:n_panels]
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.08, top=0.9, hspace=0.6, wspace=0.3)
+    fig.savefig(path, dpi=DPI)
+    plt.close(fig)
+    return path
+
+
+def level_grid(t: pd.DataFrame, originals: pd.DataFrame, role: str, path: Path, title: str) -> Path:
+    """ROVER level against each derivative's value, one line per scenario of ``role``.
+
+    The nominal value is a dashed vertical line, each scenario's original level a dotted
+    horizontal line of its colour, unflyable values red crosses on the axis.
+    """
+    scen = originals[originals["role"] == role]
+    sub = t[t["scenario"].isin(scen["scenario"]) & t["derivative"].notna()]
+    derivs = list(dict.fromkeys(sub["derivative"]))
+    fig, axes = _grid(len(derivs), title)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for ax, d in zip(axes, derivs, strict=True):
+        for i, (_, o) in enumerate(scen.iterrows()):
+            s = sub[(sub["scenario"] == o["scenario"]) & (sub["derivative"] == d)]
+            s = s.sort_values("value")
+            color = colors[i % len(colors)]
+            ok = s[~s["unflyable"]]
+            ax.plot(ok["value"], ok["level"], "o-", ms=3, lw=1.2, color=color,
+                    label=o["scenario"])  # fmt: skip
+            ax.axhline(o["original_pct"], color=color, ls=":", lw=0.8)
+            bad = s[s["unflyable"]]
+            if len(bad):
+                ax.plot(bad["value"], np.zeros(len(bad)), "x", color="red", ms=6)
+        ax.axvline(sub.loc[sub["derivative"] == d, "nominal"].iloc[0], color="k", ls="--", lw=0.8)
+        ax.set_title(d, fontsize=10)
+        ax.set_ylabel("PIO level (%)", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    if axes:
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="upper right", fontsize=8, ncol=min(3, len(labels)))
+    return _save(fig, path)
+
+
+def scatter_grid(frame: pd.DataFrame, params: list[str], path: Path, title: str) -> Path:
+    """ROVER level (or RMS error) against each swept parameter, one colour per scenario."""
+    fig, axes = _grid(len(params), title)
+    y = "pio_level_pct" if "pio_level_pct" in frame else "rms_theta_err_deg"
+    groups = frame.groupby("scenario", sort=False) if "scenario" in frame else [("", frame)]
+    for ax, p in zip(axes, params, strict=True):
+        for label, g in groups:
+            x = pd.to_numeric(g[p], errors="coerce")
+            ax.plot(x, g[y], "o", ms=3, label=label)
+        ax.set_title(p, fontsize=9)
+        ax.set_ylabel(y, fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def time_history(
+    time_s: np.ndarray, signals: dict[str, np.ndarray], pio: np.ndarray | None, path: Path,
+    title: str,
+) -> Path:  # fmt: skip
+    """θ_c and θ with 10 × the PIO signal, q, pilot command and elevator (degrees).
+
+    ``signals`` holds the record's signals by name (radians, as recorded).
+    """
+    fig, axes = plt.subplots(4, 1, figsize=TIME_IN, dpi=DPI, sharex=True)
+    deg = np.degrees
+    ax = axes[0]
+    if "theta_cmd_rad" in signals:
+        ax.plot(time_s, deg(signals["theta_cmd_rad"]), "k--", lw=1, label="θ_c")
+    ax.plot(time_s, deg(signals["theta_rad"]), lw=1.2, label="θ")
+    if pio is not None:
+        ax.plot(time_s[: len(pio)], PIO_SCALE * pio.astype(float), color="red", lw=1,
+                label=f"{PIO_SCALE:g} × PIO signal")  # fmt: skip
+    ax.set_ylabel("θ (deg)")
+    axes[1].plot(time_s, deg(signals["q_rad_s"]), lw=1)
+    axes[1].set_ylabel("q (deg/s)")
+    axes[2].plot(time_s, signals["pilot_cmd"], lw=1)
+    axes[2].set_ylabel("pilot command")
+    if "elevator_cmd_rad" in signals:
+        axes[3].plot(time_s, deg(signals["elevator_cmd_rad"]), "k--", lw=0.8, label="command")
+    axes[3].plot(time_s, deg(signals["elevator_rad"]), lw=1, label="elevator")
+    axes[3].set_ylabel("δe (deg)")
+    axes[3].set_xlabel("time (s)")
+    for a in axes:
+        a.grid(alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(loc="upper right", fontsize=8)
+    fig.suptitle(title)
+    return _save(fig, path)
