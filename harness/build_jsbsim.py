@@ -7,9 +7,11 @@ actuator's centre come from JSBSim's own trim at the ``plant:`` condition.
 
 from __future__ import annotations
 
+import numpy as np
+
 from harness.actuator import Actuator
 from harness.build import pilot_blocks
-from harness.core import Block, Simulation
+from harness.core import Block, Record, Simulation
 from harness.errors import UserError
 from harness.jsbsim_plant import JSBSimPlant
 from harness.linear747 import build_model
@@ -48,3 +50,28 @@ def build_jsbsim(specs: list[RunSpec]) -> Simulation:
         plant,
     ]
     return Simulation(blocks, spec.dt_s)
+
+
+def score_jsbsim(spec: RunSpec, record: Record) -> dict[str, float]:
+    """Stage-2 result columns: how well JSBSim followed the reference model.
+
+    ``rms_model_err_deg`` and ``max_abs_model_err_deg``: θ − θ_m (deg; θ_m is the
+    λ-modified reference model under M-MRAC, the plain one is not recorded);
+    ``rms_elevator_rate_deg_s``: RMS rate of the elevator command;
+    ``max_gain_change``: largest |K − K(0)| of the adaptive gains (0 for fixed gains).
+    """
+    out = {"rms_elevator_rate_deg_s": np.nan}
+    de = record.signal("elevator_cmd_rad")
+    if de.size > 1:
+        out["rms_elevator_rate_deg_s"] = float(
+            np.degrees(np.sqrt(np.mean((np.diff(de) / record.dt_s) ** 2)))
+        )
+    if "theta_m_rad" not in record.signals:
+        return out
+    err = np.degrees(record.signal("theta_rad") - record.signal("theta_m_rad"))
+    k = np.array([record.signal(f"kx_{i}") for i in range(5)] + [record.signal("kr")])
+    return out | {
+        "rms_model_err_deg": float(np.sqrt(np.mean(err**2))) if err.size else np.nan,
+        "max_abs_model_err_deg": float(np.abs(err).max()) if err.size else np.nan,
+        "max_gain_change": float(np.abs(k - k[:, :1]).max()) if err.size else np.nan,
+    }

@@ -9,6 +9,7 @@ import pytest
 import scipy.signal
 from pydantic import ValidationError
 
+from harness.build_jsbsim import score_jsbsim
 from harness.core import Record
 from harness.linear747 import build_model
 from harness.mmrac import KX, MMRACBlock, MMRACConfig, choose_lambda, design_mmrac
@@ -213,3 +214,13 @@ def test_identical_runs_give_identical_records(runs):
     again = jsbsim_run(kind="mmrac", gamma_x=0.05, gamma_r=0.05, lambda_per_s=2.0)
     assert again.signals == runs["mmrac"].signals
     np.testing.assert_array_equal(again.data, runs["mmrac"].data)
+
+
+def test_stage2_result_columns(runs):
+    spec = RunSpec.model_validate({"plant": {"kind": "jsbsim"}, "controller": {"kind": "mmrac"}})
+    mm, fixed = score_jsbsim(spec, runs["mmrac"]), score_jsbsim(spec, runs["fixed"])
+    err = np.degrees(runs["mmrac"].signal("theta_rad") - runs["mmrac"].signal("theta_m_rad"))
+    assert mm["rms_model_err_deg"] == pytest.approx(rms(err))
+    assert mm["max_gain_change"] > 0.01 and fixed["max_gain_change"] == 0.0
+    assert fixed["rms_model_err_deg"] > 3 * mm["rms_model_err_deg"]
+    assert "rms_model_err_deg" not in score_jsbsim(spec, runs["lqr"])
