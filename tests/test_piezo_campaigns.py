@@ -1,0 +1,164 @@
+"""Piezo campaigns (Table 1, profile, resolution, bandwidth) and their report section.
+
+The campaigns run through the harness (``run_campaign``), so these tests check the
+campaign files, the piezo plant kind and ``score_piezo``'s columns together against the
+package's own experiments.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+
+from harness.campaign import load_campaign
+from harness.errors import UserError
+from harness.execute import Options, run_campaign
+from harness.piezo.bandwidth import HALF_POWER, crossing_hz, sine_amplitude, sweep_ratios
+from harness.piezo.config import ReferenceConfig
+from harness.piezo.experiments import bandwidth, profile, resolution, table1
+from harness.report import piezo as report
+from harness.runner import fly
+
+CAMPAIGNS = Path(__file__).resolve().parents[1] / "campaigns"
+BW_TOL = 0.05  # stationary-sine ratio at the sweep's bandwidth: 1/√2 ± this
+
+
+def _run(name: str, out: Path) -> tuple[pd.DataFrame, float]:
+    campaign = load_campaign(CAMPAIGNS / f"piezo_{name}.yaml")
+    start = time.perf_counter()
+    frame = run_campaign(campaign, Options(out=out / name, workers=1, progress=False))
+    return frame, time.perf_counter() - start
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("piezo_campaigns")
+
+
+@pytest.fixture(scope="module")
+def t1(out: Path) -> tuple[pd.DataFrame, float]:
+    return _run("table1", out)
+
+
+@pytest.fixture(scope="module")
+def bw(out: Path) -> pd.DataFrame:
+    return _run("bandwidth", out)[0]
+
+
+def test_table1_campaign_equals_the_experiment(t1):
+    frame, wall_s = t1
+    assert (frame["status"] == "ok").all()
+    assert wall_s < 10.0, f"Table 1 campaign took {wall_s:.1f} s"
+    freqs = tuple(sorted(frame["reference.freq_hz"].unique()))
+    assert freqs[0] == 1.0 and len(freqs) >= 5
+    ours = table1(freqs).set_index(["freq_hz", "inverse"]).sort_index()
+    camp = frame.set_index(["reference.freq_hz", "controller.inverse"]).sort_index()
+    assert list(camp.index) == list(ours.index)
+    for col in ("max_err_um", "max_err_pct", "rms_err_um", "amp_ratio"):
+        np.testing.assert_allclose(camp[col].to_numpy(), ours[col].to_numpy(), rtol=1e-12)
+
+
+def test_inverse_lowers_max_error_at_every_campaign_frequency(t1):
+    pivot = t1[0].pivot(index="reference.freq_hz", columns="controller.inverse",
+                        values="max_err_um")  # fmt: skip
+    assert (pivot[True] < pivot[False]).all(), pivot
+
+
+def test_profile_and_resolution_campaigns_equal_the_experiments(out):
+    prof = _run("profile", out)[0].set_index("controller.inverse")
+    assert prof.loc[True, "max_err_um"] == pytest.approx(profile()["max_err_um"].iloc[0], 1e-12)
+    res = _run("resolution", out)[0]
+    ten = res[(res["reference.amp_m"] == 10e-9) & res["controller.inverse"]].iloc[0]
+    ref = resolution().iloc[0]
+    for col in ("amp_meas_nm", "amp_true_nm", "max_err_um"):
+        assert ten[col] == pytest.approx(ref[col], rel=1e-12)
+    assert ten["amp_meas_nm"] == pytest.approx(10.0, rel=0.2)
+
+
+def test_bandwidth_campaign_equals_the_experiment(bw):
+    row = bw[(bw["reference.amp_m"] == 45e-6) & bw["controller.inverse"]].iloc[0]
+    assert row["bandwidth_hz"] == pytest.approx(bandwidth()[0], rel=1e-12)
+    assert 20.0 < row["bandwidth_hz"] < 1000.0
+
+
+CASES = [
+    pytest.param(45e-6, False, id="45um-without"),
+    pytest.param(45e-6, True, id="45um-with"),
+    pytest.param(10e-6, False, id="10um-without"),
+    pytest.param(10e-6, True, id="10um-with"),
+    pytest.param(1e-6, False, id="1um-without"),
+    pytest.param(1e-6, True, id="1um-with", marks=pytest.mark.xfail(
+        strict=True, reason="measured: a stationary 700 Hz, 1 µm sine keeps 0.85, not "
+        "0.707; the sweep's per-cycle fit is not stationary there (docs/piezo.md)")),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("amp_m", "inverse"), CASES)
+def test_sweep_bandwidth_is_a_stationary_sine_at_half_power(bw, amp_m, inverse):
+    campaign = load_campaign(CAMPAIGNS / "piezo_bandwidth.yaml")
+    spec = next(
+        s for s in campaign.runs
+        if s.reference.amp_m == amp_m and s.controller.inverse == inverse
+    )  # fmt: skip
+    f_bw = bw.loc[bw["run_id"] == spec.run_id(), "bandwidth_hz"].iloc[0]
+    ref = spec.reference.model_copy(update={"kind": "sine", "freq_hz": f_bw})
+    plant = spec.plant.model_copy(update={"score_from_s": 0.2 + ref.ramp_s})
+    sine = spec.model_copy(update={"reference": ref, "plant": plant,
+                                   "duration_s": 0.4 + ref.ramp_s})  # fmt: skip
+    row = fly(sine).row
+    assert row["status"] == "ok"
+    assert row["amp_ratio"] == pytest.approx(HALF_POWER, abs=BW_TOL)
+
+
+def test_sweep_ratios_recover_a_known_roll_off():
+    # A chirp whose amplitude falls as 1/(1 + f/100 Hz): the -3 dB point is 41.42 Hz.
+    ref = ReferenceConfig(kind="sweep", amp_m=1e-6, freq_hz=1.0, freq_end_hz=200.0,
+                          sweep_s=2.0, ramp_s=0.1)  # fmt: skip
+    t = np.arange(0.0, 2.1, 1e-4)
+    tw = np.clip(t - ref.ramp_s, 0.0, None)
+    rate = (ref.freq_end_hz - ref.freq_hz) / ref.sweep_s
+    gain = 1.0 / (1.0 + (ref.freq_hz + rate * tw) / 100.0)
+    y = ref.center_m - ref.amp_m * gain * np.cos(
+        2 * np.pi * (ref.freq_hz * tw + 0.5 * rate * tw**2)
+    )
+    table = sweep_ratios(t, y, ref)
+    expect = 1.0 / (1.0 + table["freq_hz"] / 100.0)
+    assert np.abs(table["ratio"] - expect).max() < 0.01
+    assert crossing_hz(table) == pytest.approx(100.0 * (np.sqrt(2.0) - 1.0), rel=0.01)
+    assert np.isnan(crossing_hz(table, level=0.1))  # never falls that far
+
+
+def test_sine_amplitude_ignores_offset_and_phase():
+    # Over whole periods of both tones (3 of 5 Hz, 24 of 40 Hz) the fit is exact.
+    t = np.arange(0.0, 0.6, 1e-4)
+    y = 3.0 + 0.2 * np.sin(2 * np.pi * 5.0 * t + 1.1) + 0.05 * np.sin(2 * np.pi * 40.0 * t)
+    assert sine_amplitude(t, y, 5.0) == pytest.approx(0.2, rel=1e-3)
+
+
+def test_report_section_shows_table1_and_writes_the_figure(t1, bw, tmp_path):
+    frame = pd.concat([t1[0], bw], ignore_index=True)
+    text = report.markdown(frame, tmp_path)
+    freqs = sorted(t1[0]["reference.freq_hz"].unique())
+    assert f"lowers the maximum error at {len(freqs)} of {len(freqs)} frequencies" in text
+    five = t1[0][(t1[0]["reference.freq_hz"] == 5.0) & t1[0]["controller.inverse"]].iloc[0]
+    row = re.search(r"^\| 5 \| .*$", text, re.M).group(0)
+    assert f"{five['max_err_um']:.3g} ({five['max_err_pct']:.3g} %)" in row
+    assert "0.3 (0.33 %)" in row  # the paper's legible value, next to ours
+    assert "Closed-loop bandwidth" in text
+    png = tmp_path / report.FIGURE
+    assert Image.open(png).size == (1000, 400)
+    assert report.markdown(frame[frame["plant.kind"] == "none"], tmp_path) == ""
+
+
+def test_a_bad_campaign_value_is_a_user_error(tmp_path):
+    path = tmp_path / "bad.yaml"
+    text = (CAMPAIGNS / "piezo_table1.yaml").read_text()
+    path.write_text(text.replace("controller: {kind: ismc}", "controller: {kind: ismc, tau_s: -1}"))
+    with pytest.raises(UserError, match="tau_s"):
+        load_campaign(path)
