@@ -30,12 +30,30 @@ _REL = 1e-9
 
 
 def derivative_columns(frame: pd.DataFrame) -> list[str]:
+    """Every ``aircraft.derivatives.*`` column."""
     return [c for c in frame.columns if c.startswith(PREFIX)]
+
+
+def base_overrides(frame: pd.DataFrame) -> dict[str, float]:
+    """Derivatives every run sets to one same value: part of the campaign's own nominal
+    model, not swept."""
+    out = {}
+    for c in derivative_columns(frame):
+        col = frame[c]
+        if col.notna().all() and col.nunique() == 1:
+            out[c[len(PREFIX) :]] = float(col.iloc[0])
+    return out
+
+
+def swept_columns(frame: pd.DataFrame) -> list[str]:
+    """The derivative columns that are swept (not the same in every run)."""
+    base = base_overrides(frame)
+    return [c for c in derivative_columns(frame) if c[len(PREFIX) :] not in base]
 
 
 def applies(frame: pd.DataFrame) -> bool:
     """True for a linear-plant campaign that varies one derivative per run."""
-    cols = derivative_columns(frame)
+    cols = swept_columns(frame)
     if frame.empty or not cols or "plant.kind" not in frame:
         return False
     if set(frame["plant.kind"].dropna()) != {"linear"}:
@@ -66,12 +84,13 @@ def tidy(frame: pd.DataFrame) -> pd.DataFrame:
     """One row per run: scenario, role, group, pilot, derivative, value, factor, level.
 
     ``group`` joins scenarios that differ only in the pilot (the pilot-independent
-    intersection is taken within a group and role). Runs that set no derivative are
-    the nominal model of every derivative (``derivative`` is None).
+    intersection is taken within a group and role). Runs that set no swept derivative
+    are the nominal model of every derivative (``derivative`` is None); derivatives set
+    alike in every run (``base_overrides``) belong to that nominal model.
     """
-    cols = derivative_columns(frame)
+    cols = swept_columns(frame)
     model = frame["aircraft.model"].dropna().iloc[0] if "aircraft.model" in frame else "b747-etkin"
-    nominal = nominal_derivatives(model)
+    nominal = nominal_derivatives(model, **base_overrides(frame))
     setcol = frame[cols].notna()
     out = pd.DataFrame(
         {
