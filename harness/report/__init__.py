@@ -131,18 +131,22 @@ def _section_writer(module: str) -> Callable[[ReportContext], str | None] | None
 
 
 def _how_to_read(ctx: ReportContext) -> str:
-    return "\n".join([
+    lines = [
         "## How to read this",
         "",
-        "- *PIO level*: percentage of a run's time during which ROVER's four flags (pitch-rate "
-        "amplitude and frequency, pilot-command amplitude, phase) are all set.",
         "- Every number comes from `results.parquet` / `results.csv` in this directory; "
         "figures are in `figures/`.",
-        f"- A level *raises* (or *lowers*) proneness when it differs from the original "
-        f"model's level by more than {ctx.margin_pp:g} percentage points.",
-        "- *Unflyable*: open **and** closed loop unstable, or the run diverged or failed; "
-        "such values are marked and never counted as PIO.",
-    ])  # fmt: skip
+    ]
+    if "pio_level_pct" in ctx.frame:
+        lines += [
+            "- *PIO level*: percentage of a run's time during which ROVER's four flags "
+            "(pitch-rate amplitude and frequency, pilot-command amplitude, phase) are all set.",
+            f"- A level *raises* (or *lowers*) proneness when it differs from the original "
+            f"model's level by more than {ctx.margin_pp:g} percentage points.",
+            "- *Unflyable*: open **and** closed loop unstable, or the run diverged or failed; "
+            "such values are marked and never counted as PIO.",
+        ]
+    return "\n".join(lines)
 
 
 def onset_section(ctx: ReportContext) -> str:

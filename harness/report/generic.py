@@ -37,7 +37,7 @@ def extremes(frame: pd.DataFrame) -> dict[str, str]:
     """The worst run (highest level, then largest RMS error) and the best (lowest level,
     then smallest error) among runs that finished."""
     ok = frame[frame["status"] == "ok"].assign(_lvl=_level, _rms=_rms)
-    if ok.empty:
+    if ok.empty or "pio_level_pct" not in frame:  # not an aircraft campaign
         return {}
     worst = ok.sort_values(["_lvl", "_rms"], ascending=False).iloc[0]["run_id"]
     best = ok.sort_values(["_lvl", "_rms"]).iloc[0]["run_id"]
