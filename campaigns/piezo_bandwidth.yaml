@@ -9,7 +9,6 @@ plant: {kind: piezo, score_from_s: 0.0}
 controller: {kind: ismc}
 reference: {kind: sweep, center_m: 50.0e-6, freq_hz: 1.0, freq_end_hz: 1000.0, sweep_s: 4.0}
 record: none
-plugins: [harness.piezo.columns]
 scenarios:
   - name: sweep 45um
     seed: 0

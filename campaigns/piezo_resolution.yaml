@@ -10,7 +10,6 @@ plant: {kind: piezo, score_from_s: 0.3}
 controller: {kind: ismc}
 reference: {kind: sine, center_m: 50.0e-6, freq_hz: 5.0, ramp_s: 0.1, start_m: 0.0}
 record: none
-plugins: [harness.piezo.columns]
 scenarios:
   - {name: resolution, seed: 0}
 sweep:

@@ -12,7 +12,6 @@ plant: {kind: piezo, score_from_s: 1.0}
 controller: {kind: ismc}
 reference: {kind: sine, center_m: 50.0e-6, amp_m: 45.0e-6}
 record: none
-plugins: [harness.piezo.columns]
 scenarios:
   - {name: table1, seed: 0}
 sweep:

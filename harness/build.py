@@ -16,15 +16,15 @@ from typing import Any
 import numpy as np
 
 from harness.actuator import Actuator
-from harness.build_piezo import build_piezo
+from harness.build_piezo import PIEZO_COLUMNS, build_piezo
 from harness.build_piezo import score as score_piezo
 from harness.core import Record, Simulation
 from harness.linear747 import LinearModel, build_model
 from harness.linear_plant import LinearPlant
 from harness.lqr import LQRConfig, Servo, ServoBlock, design_servo
-from harness.spec import AircraftConfig, RunSpec
+from harness.spec import AircraftConfig, PilotConfig, RunSpec
 from harness.task import TaskSource
-from pilots.base import PilotBlock, discretise
+from pilots.base import DiscretePilot, PilotBlock, discretise
 
 
 @dataclass(frozen=True)
@@ -34,6 +34,7 @@ class Builder:
     build: Callable[[list[RunSpec]], Simulation]
     batchable: bool
     score: Callable[[RunSpec, Record], dict[str, Any]] | None = None
+    columns: tuple[str, ...] = ()  # what ``score`` adds (names known to ``expect:``)
 
 
 def structure_key(spec: RunSpec) -> tuple:
@@ -48,12 +49,16 @@ def structure_key(spec: RunSpec) -> tuple:
     )
 
 
+@lru_cache(maxsize=4096)
+def _pilot(pilot_json: str, dt_s: float) -> DiscretePilot:
+    pilot = PilotConfig.model_validate_json(pilot_json)
+    return discretise(pilot.coefficients(), pilot.gain, pilot.delay_s, dt_s)
+
+
 def pilot_blocks(specs: list[RunSpec]) -> tuple[TaskSource, PilotBlock]:
-    """The task and the pilot of a batch."""
+    """The task and the pilot of a batch (discretisations cached: sweeps repeat them)."""
     dt, n_ticks = specs[0].dt_s, specs[0].n_ticks
-    pilots = [
-        discretise(s.pilot.coefficients(), s.pilot.gain, s.pilot.delay_s, s.dt_s) for s in specs
-    ]
+    pilots = [_pilot(s.pilot.model_dump_json(), s.dt_s) for s in specs]
     return TaskSource([s.task for s in specs], dt, n_ticks), PilotBlock(pilots)
 
 
@@ -99,13 +104,32 @@ def build_linear(specs: list[RunSpec]) -> Simulation:
 
 def build_jsbsim(specs: list[RunSpec]) -> Simulation:
     """Stage 2: JSBSim under M-MRAC (or fixed LQR gains); one run per simulation."""
-    from harness.build_jsbsim import build_jsbsim as build
+    from harness.build_jsbsim import build_jsbsim as build  # jsbsim loads only when used
 
     return build(specs)
 
 
+def score_jsbsim(spec: RunSpec, record: Record) -> dict[str, Any]:
+    """M-MRAC tracking error and gain columns of a stage-2 run."""
+    from harness.build_jsbsim import score_jsbsim as score
+
+    return score(spec, record)
+
+
 BUILDERS: dict[str, Builder] = {
-    "linear": Builder(build_linear, batchable=True, score=stability_columns),
-    "jsbsim": Builder(build_jsbsim, batchable=False),
-    "piezo": Builder(build_piezo, batchable=True, score=score_piezo),
+    "linear": Builder(
+        build_linear, True, stability_columns, ("open_loop_max_real", "closed_loop_max_real")
+    ),
+    "jsbsim": Builder(
+        build_jsbsim,
+        False,
+        score_jsbsim,
+        (
+            "rms_model_err_deg",
+            "max_abs_model_err_deg",
+            "rms_elevator_rate_deg_s",
+            "max_gain_change",
+        ),
+    ),
+    "piezo": Builder(build_piezo, True, score_piezo, PIEZO_COLUMNS),
 }

@@ -13,8 +13,14 @@ from pydantic import ConfigDict, Field
 
 from harness.config import Section
 from harness.core import Record, Simulation
+from harness.piezo.bandwidth import COLUMNS as BANDWIDTH_COLUMNS
 from harness.piezo.config import DEFAULT_PLANT, IsmcConfig, PiezoScenario
 from harness.piezo.experiments import build_piezo_batch, score_piezo
+
+PIEZO_COLUMNS = (
+    "max_err_um", "max_err_pct", "rms_err_um", "max_err_true_um", "rms_err_true_um",
+    "max_abs_s_um", "v_min_volt", "v_max_volt", *BANDWIDTH_COLUMNS,
+)  # fmt: skip
 
 if TYPE_CHECKING:
     from harness.spec import RunSpec

@@ -125,9 +125,9 @@ class Record:
         return self.data[: self.n_valid[member], self.signals.index(name), member]
 
     def member(self, i: int) -> Record:
-        """The record of one member as a batch of one."""
+        """The record of one member as a batch of one (a view: no copy)."""
         n = int(self.n_valid[i])
-        data = self.data[:n, :, i : i + 1].copy()
+        data = self.data[:n, :, i : i + 1]
         return Record(self.dt_s, list(self.signals), data, None, self.failure, self.failure_time_s)
 
     def to_frame(self, member: int = 0) -> pd.DataFrame:

@@ -28,7 +28,14 @@ from harness.runner import MAX_BATCH, batches, fly_batch
 from harness.spec import RunSpec
 from harness.store import ResultsStore
 
-Task = list[str]  # run specs as JSON: cheap to ship to another process
+
+@dataclass(frozen=True)
+class Task:
+    """Runs of one structure for one worker: specs as JSON (cheap to ship), flown as
+    batches of at most ``max_batch`` members."""
+
+    specs: list[str]
+    max_batch: int = MAX_BATCH
 
 
 @dataclass(frozen=True)
@@ -41,6 +48,7 @@ class Options:
     fresh: bool = False
     yes: bool = False
     progress: bool = True
+    max_batch: int = MAX_BATCH  # members per simulation; 1 flies every run on its own
 
 
 def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
@@ -59,7 +67,7 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
         done = store.done()
         pending = [s for s in _unique(runs) if s.run_id() not in done]
         workers = options.workers or os.cpu_count() or 1
-        tasks = make_tasks(pending, workers)
+        tasks = make_tasks(pending, workers, options.max_batch)
         record = campaign.keys.record
         bar = tqdm(total=len(pending), unit="run", disable=not options.progress or None,
                    desc=campaign.name, dynamic_ncols=True)  # fmt: skip
@@ -83,19 +91,24 @@ def _unique(runs: list[RunSpec]) -> list[RunSpec]:
     return list(seen.values())
 
 
-def make_tasks(specs: list[RunSpec], workers: int) -> list[Task]:
-    """Cut runs into tasks: batches of one structure, small enough to keep all busy."""
-    tasks: list[Task] = []
+def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -> list[Task]:
+    """Cut runs into tasks: runs of one structure, enough tasks to keep all workers busy.
+
+    A task's runs fly as batches of at most ``max_batch`` members.
+    """
     per_task = max(1, min(MAX_BATCH, math.ceil(len(specs) / max(1, 2 * workers))))
-    for indices in batches(specs, per_task):
-        tasks.append([specs[i].model_dump_json() for i in indices])
-    return tasks
+    if max_batch == 1:  # one run per simulation: small tasks still balance the workers
+        per_task = max(1, min(per_task, 16))
+    return [
+        Task([specs[i].model_dump_json() for i in idx], max_batch)
+        for idx in batches(specs, per_task)
+    ]
 
 
 def fly_task(task: Task, out: str, record: str) -> list[tuple[str, dict[str, Any]]]:
     """Fly one task (in a worker) and return ``(spec JSON, row)`` per run."""
-    specs = [RunSpec.model_validate_json(t) for t in task]
-    outcomes = fly_batch(specs)
+    specs = [RunSpec.model_validate_json(t) for t in task.specs]
+    outcomes = fly_batch(specs, task.max_batch)
     from harness.recording_policy import maybe_record
 
     for outcome in outcomes:
@@ -139,7 +152,7 @@ def _on_dask(tasks: list[Task], address: str, out: str, record: str) -> Iterator
         client = Client(cluster)
     else:
         try:
-            client = Client(address, timeout="10s")
+            client = Client(address, timeout="5s")
         except (OSError, TimeoutError) as exc:
             raise UserError(f"cannot reach the Dask scheduler at {address!r}: {exc}") from None
     try:

@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 from pydantic import ValidationError
 
+from harness.build import BUILDERS
 from harness.errors import UserError, location
 from harness.expect_parse import ExpectSpec, Expr, ExprError, check_column, dotted, parse
 from harness.rover import FLAG_NAMES
@@ -36,11 +37,6 @@ RESULT_COLUMNS = (
     "duration_flown_s", "recording",
 )  # fmt: skip
 # Columns the ``score`` of a plant kind's builder adds (harness.build.BUILDERS).
-PLANT_COLUMNS = {
-    "linear": ("open_loop_max_real", "closed_loop_max_real"),
-    "piezo": ("max_err_um", "max_err_pct", "rms_err_um", "max_err_true_um",
-              "rms_err_true_um", "max_abs_s_um", "v_min_volt", "v_max_volt"),
-}  # fmt: skip
 _EXTRA_COLUMNS: set[str] = set()
 MAX_SHOWN = 20  # offending runs listed in a message
 COMPARE = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
@@ -96,7 +92,7 @@ def known_columns(campaign: Campaign) -> set[str]:
     """Result columns plus every parameter path of the campaign's runs."""
     params = {key for spec in campaign.runs for key in flat_params(spec)}
     plants = {spec.plant.kind for spec in campaign.runs}
-    scored = {c for kind in plants for c in PLANT_COLUMNS.get(kind, ())}
+    scored = {c for kind in plants for c in BUILDERS[kind].columns}
     return {"name", *RESULT_COLUMNS, *_EXTRA_COLUMNS, *scored, *params}
 
 

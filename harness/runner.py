@@ -13,10 +13,11 @@ import numpy as np
 from harness.build import BUILDERS, structure_key
 from harness.core import Record, Simulation
 from harness.errors import UserError
+from harness.kernels import first_violation, tracking_error
 from harness.rover import FLAG_NAMES, PIO, RoverStream, summarize
 from harness.spec import RunSpec, flat_params
 
-MAX_BATCH = 128  # members per batch: bounds the record's memory (~90 MB at 60 s)
+MAX_BATCH = 256  # members per batch: bounds the record's memory (~160 MB at 60 s)
 
 
 @dataclass
@@ -107,12 +108,17 @@ class Envelope:
         )
 
     def truncate(self, record: Record) -> None:
-        """Shorten ``record.n_valid`` to end at each member's first violation."""
-        bad = ~np.isfinite(record.data).all(axis=1)
+        """Shorten ``record.n_valid`` to end at each member's first violation.
+
+        A NaN anywhere in a linear plant reaches theta and q within a tick, so for it
+        those rows are enough; other plants check every signal for non-finite values.
+        """
         if self.rows:
-            bad |= (np.abs(record.data[:, self.rows, :]) > self.limits[None]).any(axis=1)
-        first = np.where(bad.any(axis=0), bad.argmax(axis=0) + 1, record.data.shape[0])
-        record.n_valid = np.minimum(record.n_valid, first)
+            rows, limits = np.array(self.rows), self.limits
+        else:
+            rows = np.arange(len(record.signals))
+            limits = np.full((len(rows), record.data.shape[2]), np.inf)
+        first_violation(record.data, rows, limits, record.n_valid)
 
     def reason(self, record: Record, member: int) -> str:
         k = int(record.n_valid[member]) - 1
@@ -143,8 +149,10 @@ def score_batch(
         rover = RoverStream([s.rover for s in specs], len(specs))
         cmd = record.data[:, signals.index("pilot_cmd"), :]
         q = record.data[:, signals.index("q_rad_s"), :]
-        flags = rover.update(record.time_s, np.nan_to_num(cmd), np.nan_to_num(q))
+        flags = rover.update(record.time_s, cmd, q)  # skips non-finite samples itself
+        flags = np.ascontiguousarray(flags.transpose(2, 0, 1))  # (member, tick, flag)
     outcomes = []
+    tracking = tracking_columns(record)
     for j, spec in enumerate(specs):
         n = int(record.n_valid[j])
         member = record.member(j)
@@ -157,13 +165,13 @@ def score_batch(
             row |= {"status": "ok", "reason": ""}
         member_flags = None
         if flags is not None:
-            member_flags = flags[:n, :, j]
+            member_flags = flags[j, :n]
             score = summarize(record.time_s[:n], member_flags)
             row["pio_level_pct"] = score.pio_level_pct
             for name in FLAG_NAMES:
                 row[f"flag_{name}_pct"] = score.flags_pct[name]
             row["pio_intervals"] = ";".join(f"{a:.3f}-{b:.3f}" for a, b in score.intervals)
-        row |= tracking_columns(member)
+        row |= tracking[j]
         extra = BUILDERS[spec.plant.kind].score
         if extra is not None and n > 0:
             row |= extra(spec, member)
@@ -171,16 +179,15 @@ def score_batch(
     return outcomes
 
 
-def tracking_columns(record: Record) -> dict[str, float]:
-    """RMS pitch tracking error and peak pitch rate (deg, deg/s) of a batch of one."""
+def tracking_columns(record: Record) -> list[dict[str, float]]:
+    """Per member: RMS pitch tracking error (deg) and peak |q| (deg/s)."""
     if "theta_cmd_rad" not in record.signals:
-        return {}
-    err = record.signal("theta_cmd_rad") - record.signal("theta_rad")
-    q = record.signal("q_rad_s")
-    return {
-        "rms_theta_err_deg": float(np.degrees(np.sqrt(np.mean(err**2)))) if err.size else np.nan,
-        "max_abs_q_deg_s": float(np.degrees(np.max(np.abs(q)))) if q.size else np.nan,
-    }
+        return [{} for _ in range(record.data.shape[2])]
+    out = np.empty((record.data.shape[2], 2))
+    rows = [record.signals.index(s) for s in ("theta_cmd_rad", "theta_rad", "q_rad_s")]
+    tracking_error(record.data, *rows, record.n_valid, out)
+    out = np.degrees(out)
+    return [{"rms_theta_err_deg": float(a), "max_abs_q_deg_s": float(b)} for a, b in out]
 
 
 def base_row(spec: RunSpec) -> dict[str, Any]:

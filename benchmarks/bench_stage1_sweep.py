@@ -1,0 +1,86 @@
+"""The stage-1 sweep: batch engine vs the one-run loop vs python-control; 2 workers vs 1.
+
+Measured in one run, on ``campaigns/paper_stage1.yaml``:
+- the whole campaign (onset searches included) with the batch engine, all cores;
+- the one-run loop (``max_batch = 1``) on 1 and on 2 workers, on a sample of runs;
+- the python-control loop of ``bench_stage1_single`` on a few runs.
+Prints runs/s and simulated steps/s of each and their ratios.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_stage1_single import python_control_loop
+
+from harness import build
+from harness.campaign import load_campaign
+from harness.execute import Options, _execute, make_tasks, run_campaign
+from harness.onset import resolve_onsets
+from harness.runner import fly_batch
+
+CAMPAIGN = Path(__file__).parents[1] / "campaigns" / "paper_stage1.yaml"
+
+
+def clear_caches() -> None:
+    """Forget cached LQR designs and pilot discretisations: both engines pay for them."""
+    build._design.cache_clear()
+    build._pilot.cache_clear()
+
+
+def timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    campaign = load_campaign(CAMPAIGN)
+    n_runs, n_steps = len(campaign.runs), campaign.runs[0].n_ticks
+    runs, _ = resolve_onsets(campaign.runs, campaign.bases, campaign.keys.onset)
+    fly_batch(runs[:2], 1)  # compile before timing
+    with tempfile.TemporaryDirectory() as tmp:
+        whole = timed(lambda: run_campaign(campaign, Options(Path(tmp) / "b", progress=False)))
+        sample = runs[:: max(1, n_runs // 96)][:96]
+        clear_caches()
+        batch_1w = timed(lambda: fly_batch(runs))  # batch engine, one process, no store
+        clear_caches()
+        one_1w = timed(lambda: fly_batch(sample, 1))
+
+        def pool(workers: int) -> None:
+            for _ in _execute(make_tasks(sample, workers, 1), workers, None, tmp, "none"):
+                pass
+
+        one_pool_1w = timed(lambda: pool(1))
+        one_pool_2w = timed(lambda: pool(2))
+    pc_runs = runs[:3]
+    t = np.arange(n_steps) * runs[0].dt_s
+    pc = 0.0
+    for spec in pc_runs:
+        loop, theta_cmd = python_control_loop(spec)
+        pc += timed(lambda loop=loop, u=theta_cmd: ct.input_output_response(loop, t, u))
+
+    def rate(n: int, seconds: float) -> str:
+        return f"{n / seconds:9.1f} runs/s  {n * n_steps / seconds:12.3g} steps/s"
+
+    print(f"paper_stage1: {n_runs} runs of {n_steps} steps")
+    print(f"  whole campaign, batch engine, all cores: {whole:6.2f} s (target < 30 s)")
+    print(f"  batch engine, 1 process      {rate(n_runs, batch_1w)}")
+    print(f"  one-run loop, 1 process      {rate(len(sample), one_1w)}")
+    print(f"  python-control loop          {rate(len(pc_runs), pc)}")
+    print(f"  batch / one-run loop         {one_1w / len(sample) / (batch_1w / n_runs):9.1f}x"
+          "  (target >= 20x)")  # fmt: skip
+    print(f"  batch / python-control       {pc / len(pc_runs) / (batch_1w / n_runs):9.1f}x")
+    print(f"  one-run loop, 2 workers vs 1 {one_pool_1w / one_pool_2w:9.2f}x  (target >= 1.8x;"
+          f" {len(sample)} runs)")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
