@@ -90,10 +90,16 @@ def level_grid(t: pd.DataFrame, originals: pd.DataFrame, role: str, path: Path, 
     return _save(fig, path)
 
 
-def scatter_grid(frame: pd.DataFrame, params: list[str], path: Path, title: str) -> Path:
-    """ROVER level (or RMS error) against each swept parameter, one colour per scenario."""
+RESULT_PREFERENCE = ("pio_level_pct", "rms_theta_err_deg", "max_err_um")
+
+
+def scatter_grid(frame: pd.DataFrame, params: list[str], path: Path, title: str) -> Path | None:
+    """The first result column present (ROVER level, RMS pitch error, piezo max error)
+    against each swept parameter, one colour per scenario; None if there is none."""
+    y = next((c for c in RESULT_PREFERENCE if c in frame), None)
+    if y is None:
+        return None
     fig, axes = _grid(len(params), title)
-    y = "pio_level_pct" if "pio_level_pct" in frame else "rms_theta_err_deg"
     groups = frame.groupby("scenario", sort=False) if "scenario" in frame else [("", frame)]
     for ax, p in zip(axes, params, strict=True):
         for label, g in groups:

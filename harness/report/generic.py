@@ -56,7 +56,8 @@ def section(ctx: ReportContext) -> str:
     if params:
         png = fig.scatter_grid(frame, params, ctx.figures / "swept_parameters.png",
                                "Result against each swept parameter")  # fmt: skip
-        parts += ["", "### Against the swept parameters", "", ctx.link(png, "swept parameters")]
+        if png is not None:
+            parts += ["", "### Against the swept parameters", "", ctx.link(png, "swept parameters")]
     parts += _time_histories(ctx, frame)
     return "\n".join(parts)
 
