@@ -34,3 +34,28 @@ sweep:
   mode: each
   axes:
     aircraft.derivatives.*: {relative: [-1.0, 3.0, 17]}
+# What docs/stage1.md claims, kept as scenario checks (`pytest campaigns/paper_stage1.yaml`).
+expect:
+  - name: every stage-1 run flies
+    check: all(status == "ok")
+  - name: halving Cmq raises the PIO level at onset, for each pilot
+    where: pilot.gain_onset_factor == 1.0
+    by: pilot.model
+    check: >-
+      mean(pio_level_pct, where=aircraft.derivatives.Cmq == -11.96)
+      > mean(pio_level_pct, where=aircraft.derivatives.Cmq == -23.92) + 5
+  - name: reversing Czde raises the PIO level at onset, for each pilot
+    where: pilot.gain_onset_factor == 1.0
+    by: pilot.model
+    check: >-
+      mean(pio_level_pct, where=aircraft.derivatives.Czde == 0.3648)
+      > mean(pio_level_pct, where=aircraft.derivatives.Czde == -0.3648)
+  - name: Cxu never raises the PIO level at onset
+    where: pilot.gain_onset_factor == 1.0
+    by: pilot.model
+    check: >-
+      max(pio_level_pct, where=aircraft.derivatives.Cxu < 1)
+      <= mean(pio_level_pct, where=aircraft.derivatives.Cxu == -0.108) + 0.1
+  - name: twice the onset gain is severe PIO on the original model
+    where: pilot.gain_onset_factor == 2.0 and aircraft.derivatives.Cmq == -23.92
+    check: all(pio_level_pct > 50)

@@ -69,6 +69,8 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
         workers = options.workers or os.cpu_count() or 1
         tasks = make_tasks(pending, workers, options.max_batch)
         record = campaign.keys.record
+        if record != "none":
+            import harness.recording  # noqa: F401 - once here, not in every forked worker
         bar = tqdm(total=len(pending), unit="run", disable=not options.progress or None,
                    desc=campaign.name, dynamic_ncols=True)  # fmt: skip
         failed = 0
@@ -79,9 +81,27 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             bar.update(len(results))
             bar.set_postfix(done=bar.n, failed=failed)
         bar.close()
-        return store.export(order=[s.run_id() for s in runs])
+        store.export(order=[s.run_id() for s in runs])
+        return current_runs(store.frame(), runs)
     finally:
         store.close()
+
+
+def current_runs(frame: pd.DataFrame, runs: list[RunSpec]) -> pd.DataFrame:
+    """The rows of ``runs`` in their order, named as the file names them now.
+
+    A store that is resumed may also hold runs an earlier version of the file had, and a
+    run keeps its id when only its name changed; the exported tables keep every row.
+    """
+    names = {}
+    for spec in runs:
+        names.setdefault(spec.run_id(), spec.name)
+    if frame.empty:
+        return frame
+    rank = {rid: i for i, rid in enumerate(names)}
+    rows = frame[frame["run_id"].isin(names)]
+    rows = rows.sort_values("run_id", key=lambda s: s.map(rank)).reset_index(drop=True)
+    return rows.assign(name=rows["run_id"].map(names))
 
 
 def _unique(runs: list[RunSpec]) -> list[RunSpec]:

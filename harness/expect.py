@@ -159,24 +159,9 @@ def _explain(exc: ValidationError, campaign: Campaign, i: int) -> str:
 
 
 def check_campaign(campaign: Campaign, table: pd.DataFrame) -> list[CheckResult]:
-    """Evaluate every expectation of ``campaign`` on its results table."""
-    table = results_of(campaign, table)
+    """Evaluate every expectation of ``campaign`` on its results table (as returned by
+    ``run_campaign``: the file's current runs, named as the file names them)."""
     return [evaluate(exp, table) for exp in validate_expectations(campaign)]
-
-
-def results_of(campaign: Campaign, table: pd.DataFrame) -> pd.DataFrame:
-    """The rows of ``campaign``'s runs, named as the file names them now.
-
-    A reused store may hold runs the file no longer has, and a run keeps its id when
-    only its name changed.
-    """
-    names = {}
-    for spec in campaign.runs:
-        names.setdefault(spec.run_id(), spec.name)
-    if table.empty:
-        return table
-    rows = table[table["run_id"].isin(names)].reset_index(drop=True)
-    return rows.assign(name=rows["run_id"].map(names))
 
 
 def evaluate(expectation: Expectation, table: pd.DataFrame) -> CheckResult:

@@ -24,7 +24,7 @@ import yaml
 from harness.campaign import Campaign, load_campaign
 from harness.errors import UserError
 from harness.execute import Options, run_campaign
-from harness.expect import CheckResult, Expectation, evaluate, results_of, validate_expectations
+from harness.expect import CheckResult, Expectation, evaluate, validate_expectations
 
 _RESULTS = pytest.StashKey[dict[Path, "pd.DataFrame | BaseException"]]()
 _TMP = pytest.StashKey[Path]()
@@ -95,7 +95,7 @@ class CampaignFile(pytest.File):
             try:
                 options = Options(out=self._out(len(cache)), progress=False,
                                   workers=self.config.getoption("harness_workers"))  # fmt: skip
-                cache[key] = results_of(self.campaign, run_campaign(self.campaign, options))
+                cache[key] = run_campaign(self.campaign, options)
             except Exception as exc:  # every check of the campaign reports it
                 cache[key] = exc
         got = cache[key]

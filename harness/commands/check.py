@@ -13,7 +13,7 @@ from pathlib import Path
 
 from harness.campaign import Campaign, load_campaign
 from harness.execute import Options, run_campaign
-from harness.expect import CheckResult, evaluate, results_of, validate_expectations
+from harness.expect import CheckResult, evaluate, validate_expectations
 
 EXIT_FAILED = 1
 
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
             continue
         options = Options(out=_out(args, campaign), workers=args.workers, dask=args.dask,
                           yes=args.yes, progress=not args.quiet)  # fmt: skip
-        table = results_of(campaign, run_campaign(campaign, options))
+        table = run_campaign(campaign, options)
         for exp in expectations:
             result = evaluate(exp, table)
             print(_line(campaign, result))
