@@ -373,7 +373,7 @@ def test_cli_bad_input_exits_2_with_a_message(tmp_path, capsys, case, expected) 
     elif case == "nan":
         path = write_run(tmp_path, ".csv", **{**good, "pilot_cmd": [0, 0, np.nan, 0, 0, 0]})
     elif case == "unknown threshold":
-        extra = ["--threshold", "q_amp=3", "phase_min=100"]
+        extra = ["--threshold", "q_amp=3", "--threshold", "phase_min=100"]
     elif case == "bad value":
         extra = ["--threshold", "freq_min_rad_s=fast"]
     elif case == "inconsistent":

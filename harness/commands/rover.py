@@ -41,11 +41,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--threshold",
-        action="extend",
-        nargs="+",
+        action="append",
         default=[],
         metavar="NAME=VALUE",
-        help=f"override a threshold; names: {names}",
+        help=f"override a threshold (repeat for several); names: {names}",
     )
     parser.set_defaults(func=run)
 
