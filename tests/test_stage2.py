@@ -1,0 +1,148 @@
+"""Stage 2: ``harness modes jsbsim:B747``, a real M-MRAC + JSBSim mini-campaign, its report.
+
+The mini campaign is the crossover pilot at 2x its stage-1 onset gain (16.578, the
+"severe" case of campaigns/paper_stage2.yaml), original vs high-proneness reference model
+(Cmq and Cmad at 0.5x), 30 s. Both runs depart (stall alpha) after about 10 s, the high
+model with the higher ROVER level, as docs/stage2.md reports for the full campaign.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from harness.campaign import load_campaign
+from harness.execute import Options, run_campaign
+from harness.linear747 import build_model, modes
+from harness.report import write_report
+from harness.report.stage2 import ORIGINAL, case_name, level_tables, model_label, tidy
+
+SHORT_PERIOD_WN_BAND = 0.20  # JSBSim's short-period wn within 20 % of Etkin's
+HIGH = {"Cmq": -11.96, "Cmad": -3.157}
+
+CAMPAIGN = """\
+name: stage2_test
+seed: 5
+duration_s: 30
+plant: {kind: jsbsim}
+aircraft: {model: b747-etkin}
+controller: {kind: mmrac}
+pilot: {model: crossover, gain: 16.578}
+record: none
+scenarios:
+  - name: crossover severe
+sweep:
+  mode: zip
+  axes:
+    aircraft.derivatives.Cmq: [-23.92, -11.96]
+    aircraft.derivatives.Cmad: [-6.314, -3.157]
+"""
+
+
+@pytest.fixture(scope="module")
+def modes_json() -> dict:
+    """``harness modes jsbsim:B747 --json``, parsed (one trim and linearisation)."""
+    from harness.jsbsim_modes import compare
+
+    return json.loads(json.dumps(compare("B747")))
+
+
+def test_cli_json_has_both_models_and_etkin_equals_build_model(cli) -> None:
+    code, out, _ = cli("modes", "jsbsim:B747", "--json")
+    assert code == 0
+    found = json.loads(out)
+    assert set(found) == {"jsbsim", "etkin"}
+    for part in found.values():
+        assert set(part) == {"A", "B", "eigenvalues", "modes"}
+        assert np.array(part["A"]).shape == (4, 4) and np.array(part["B"]).shape == (4,)
+        assert len(part["eigenvalues"]) == 4
+    etkin = build_model()
+    np.testing.assert_allclose(found["etkin"]["A"], etkin.A)
+    np.testing.assert_allclose(found["etkin"]["B"], etkin.B)
+    assert found["etkin"]["modes"] == json.loads(json.dumps(modes(etkin.A)))
+    eig = np.sort_complex([complex(*e) for e in found["etkin"]["eigenvalues"]])
+    np.testing.assert_allclose(eig, np.sort_complex(np.linalg.eigvals(etkin.A)), rtol=1e-12)
+
+
+def test_jsbsim_short_period_within_band_of_etkin(modes_json: dict) -> None:
+    named = {k: {m["name"]: m for m in v["modes"]} for k, v in modes_json.items()}
+    js, et = named["jsbsim"]["short period"], named["etkin"]["short period"]
+    assert abs(js["wn_rad_s"] / et["wn_rad_s"] - 1) < SHORT_PERIOD_WN_BAND
+    assert 0.2 < js["zeta"] < 0.5 and 0.2 < et["zeta"] < 0.5
+    # Both models stable; JSBSim's elevator has the same sign of pitch control.
+    for part in modes_json.values():
+        assert max(e[0] for e in part["eigenvalues"]) < 0
+        assert part["B"][2] < 0
+
+
+def test_cli_text_prints_both_models_side_by_side(cli) -> None:
+    code, out, _ = cli("modes", "jsbsim:B747")
+    assert code == 0
+    assert "JSBSim B747:" in out and "Etkin & Reid:" in out
+    rows = [line for line in out.splitlines() if line.startswith("short period")]
+    assert [r.split()[2] for r in rows] == ["jsbsim", "etkin"]
+
+
+def test_unknown_jsbsim_aircraft_is_a_user_error(cli) -> None:
+    code, _, err = cli("modes", "jsbsim:NoSuchPlane")
+    assert code == 2 and "NoSuchPlane" in err
+
+
+def test_labels_and_cases() -> None:
+    row = pd.Series({"aircraft.derivatives.Cmq": -11.96, "aircraft.derivatives.Cmad": -6.314})
+    assert model_label(row) == "Cmq 0.5×"
+    assert model_label(pd.Series({"aircraft.derivatives.Cmq": -23.92})) == ORIGINAL
+    assert case_name("tustin near onset lqr", "tustin") == "near onset lqr"
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    root = tmp_path_factory.mktemp("stage2")
+    path = root / "campaign.yaml"
+    path.write_text(CAMPAIGN)
+    run_campaign(load_campaign(path), Options(root / "out", workers=1, progress=False))
+    write_report(root / "out")
+    return root / "out"
+
+
+@pytest.fixture(scope="module")
+def results(out: Path) -> pd.DataFrame:
+    return pd.read_parquet(out / "results.parquet")
+
+
+def test_high_proneness_model_raises_the_level_at_severe_gain(results: pd.DataFrame) -> None:
+    t = tidy(results).set_index("model")
+    original, high = t.loc[ORIGINAL], t.loc["Cmq 0.5×, Cmad 0.5×"]
+    assert high["pio_level_pct"] > original["pio_level_pct"] + 5
+    # At 2x onset the nonlinear aircraft leaves the stall envelope in both cases.
+    assert (t["status"] == "diverged").all()
+    assert (t["duration_flown_s"] < 15).all()
+    assert t["reason"].str.contains("alpha").all()
+
+
+def test_mmrac_tracks_its_reference_model(results: pd.DataFrame) -> None:
+    assert (results["rms_model_err_deg"] < 1.0).all()
+    assert (results["max_abs_model_err_deg"] < 2.5).all()
+    assert (results["max_abs_model_err_deg"] > results["rms_model_err_deg"]).all()
+
+
+def test_report_renders_the_level_table_and_figures(out: Path, results: pd.DataFrame) -> None:
+    report = (out / "report.md").read_text()
+    assert "## Stage 2: JSBSim under M-MRAC" in report
+    cells = level_tables(tidy(results))["severe"]
+    assert list(cells.index) == [ORIGINAL, "Cmq 0.5×, Cmad 0.5×"]
+    assert list(cells.columns) == ["crossover"]
+    lines = report.splitlines()
+    start = lines.index("### severe")
+    assert lines[start + 2] == "| model | crossover |"
+    for model, row in zip(cells.index, lines[start + 4 : start + 6], strict=True):
+        level = tidy(results).set_index("model").loc[model, "pio_level_pct"]
+        assert row.startswith(f"| {model} | {level:.2f} (departed at ")
+    assert "### M-MRAC tracking error" in report
+    png = out / "figures" / "stage2_severe_crossover.png"
+    assert png.is_file() and png.stat().st_size > 10_000
+    assert "figures/stage2_severe_crossover.png" in report
