@@ -22,10 +22,12 @@ def print_summary(table: pd.DataFrame, out: Path, limit: int = 20) -> None:
     if len(table) > limit:
         print(f"... {len(table) - limit} more")
     print(f"results: {out / 'results.parquet'} and {out / 'results.csv'}")
-    recordings = out / "recordings"
-    if recordings.is_dir() and any(recordings.iterdir()):
-        first = sorted(recordings.glob("*.rrd"))[0]
-        print(f"recordings: {recordings}/ (open one with: rerun {first})")
+    print(f"report:  harness report {out}")
+    recordings = sorted((out / "recordings").glob("*.rrd"))
+    if recordings:
+        first = recordings[0]
+        print(f"recordings: {len(recordings)} in {first.parent}/ (open one with: "
+              f"harness replay {out} {first.stem}, or: rerun {first})")  # fmt: skip
     failed = table[table["status"] != "ok"]
     for _, row in failed.head(5).iterrows():
         print(f"  {row['status']}: {row.get('name', row['run_id'])}: {row.get('reason', '')}")
