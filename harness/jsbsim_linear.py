@@ -19,7 +19,8 @@ from typing import Any
 import jsbsim
 import numpy as np
 
-from harness.jsbsim_plant import DT_S, FT_TO_M, JSBSimConfig, elevator_map, trimmed_fdm
+from harness.jsbsim_fcs import elevator_map
+from harness.jsbsim_plant import DT_S, FT_TO_M, JSBSimConfig, trimmed_fdm
 from harness.linear747 import modes
 
 STATE_NAMES = ("du_m_s", "w_m_s", "q_rad_s", "theta_rad")

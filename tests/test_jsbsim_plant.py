@@ -16,19 +16,9 @@ from pydantic import ValidationError
 
 from harness.core import Block, Simulation
 from harness.errors import Diverged, UserError
+from harness.jsbsim_fcs import ElevatorMap, elevator_from_sum, elevator_map, sum_from_elevator
 from harness.jsbsim_linear import linearize
-from harness.jsbsim_plant import (
-    DT_S,
-    FT_TO_M,
-    ElevatorMap,
-    Envelope,
-    JSBSimConfig,
-    JSBSimPlant,
-    TrimError,
-    elevator_from_sum,
-    elevator_map,
-    sum_from_elevator,
-)
+from harness.jsbsim_plant import DT_S, FT_TO_M, Envelope, JSBSimConfig, JSBSimPlant, TrimError
 from harness.linear_plant import zoh
 
 TICKS_PER_S = 120
