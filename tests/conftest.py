@@ -36,3 +36,16 @@ def campaign_file(tmp_path):
         return path
 
     return write
+
+
+def fly_and_report(root: Path, campaign_text: str) -> Path:
+    """Write a campaign into ``root``, fly it on one worker, write its report; return OUT."""
+    from harness.campaign import load_campaign
+    from harness.execute import Options, run_campaign
+    from harness.report import write_report
+
+    path = root / "campaign.yaml"
+    path.write_text(campaign_text)
+    run_campaign(load_campaign(path), Options(root / "out", workers=1, progress=False))
+    write_report(root / "out")
+    return root / "out"

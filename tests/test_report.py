@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import fly_and_report
 from PIL import Image
 
 from harness.campaign import load_campaign
@@ -46,12 +47,7 @@ NOMINAL = {"Cmq": -23.92, "Cmde": -1.444}
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("report")
-    path = root / "campaign.yaml"
-    path.write_text(CAMPAIGN)
-    run_campaign(load_campaign(path), Options(root / "out", workers=1, progress=False))
-    write_report(root / "out")
-    return root / "out"
+    return fly_and_report(tmp_path_factory.mktemp("report"), CAMPAIGN)
 
 
 @pytest.fixture(scope="module")

@@ -14,11 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import fly_and_report
 
-from harness.campaign import load_campaign
-from harness.execute import Options, run_campaign
 from harness.linear747 import build_model, modes
-from harness.report import write_report
 from harness.report.stage2 import ORIGINAL, case_name, level_tables, model_label, tidy
 
 SHORT_PERIOD_WN_BAND = 0.20  # JSBSim's short-period wn within 20 % of Etkin's
@@ -101,12 +99,7 @@ def test_labels_and_cases() -> None:
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    root = tmp_path_factory.mktemp("stage2")
-    path = root / "campaign.yaml"
-    path.write_text(CAMPAIGN)
-    run_campaign(load_campaign(path), Options(root / "out", workers=1, progress=False))
-    write_report(root / "out")
-    return root / "out"
+    return fly_and_report(tmp_path_factory.mktemp("stage2"), CAMPAIGN)
 
 
 @pytest.fixture(scope="module")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
@@ -114,26 +116,13 @@ def section(ctx: ReportContext) -> str | None:
     ]
     roles = set(originals["role"])
     if s1.ONSET in roles:
-        parts += ["", "### High-proneness ranges (Tables 3-5)", "", f"Swept values whose "
-                  f"level exceeds the original by more than {m:g} points."]  # fmt: skip
-        for o in originals[originals["role"] == s1.ONSET].itertuples():
-            parts += ["", f"#### {o.scenario} (original {pct(o.original_pct)} %)", "",
-                      range_table(high, o.scenario)]  # fmt: skip
-        inter = s1.intersection(t, high, s1.ONSET)
-        parts += ["", "### Pilot-independent high-proneness ranges (Table 6)"]
-        for group in dict.fromkeys(i["group"] for i in inter):
-            parts += ["", f"Group: `{group}`", "", intersection_table(inter, group)]
+        parts += _ranges(t, originals, high, s1.ONSET, m,
+                         "High-proneness ranges (Tables 3-5)", "exceeds",
+                         "### Pilot-independent high-proneness ranges (Table 6)")  # fmt: skip
     if s1.SEVERE in roles:
-        parts += ["", "### Ranges that lower the level at severe gains (Table 7)", "",
-                  f"Swept values whose level is below the original by more than {m:g} "
-                  "points."]  # fmt: skip
-        for o in originals[originals["role"] == s1.SEVERE].itertuples():
-            parts += ["", f"#### {o.scenario} (original {pct(o.original_pct)} %)", "",
-                      range_table(low, o.scenario)]  # fmt: skip
-        inter = s1.intersection(t, low, s1.SEVERE)
-        parts += ["", "#### Every pilot (general low-proneness ranges)"]
-        for group in dict.fromkeys(i["group"] for i in inter):
-            parts += ["", f"Group: `{group}`", "", intersection_table(inter, group)]
+        parts += _ranges(t, originals, low, s1.SEVERE, m,
+                         "Ranges that lower the level at severe gains (Table 7)", "is below",
+                         "#### Every pilot (general low-proneness ranges)")  # fmt: skip
     parts += ["", "### Sensitivity", "",
               "Per derivative, the mean over scenarios of the largest level change over the "
               "swept range (points) and the share of swept values that change it.", "",
@@ -147,3 +136,20 @@ def section(ctx: ReportContext) -> str | None:
     parts.append("Dashed vertical line: nominal value; dotted lines: original levels; red "
                  "crosses: unflyable values.")  # fmt: skip
     return "\n".join(parts)
+
+
+def _ranges(
+    t: pd.DataFrame, originals: pd.DataFrame, found: Any, role: str, margin: float,
+    title: str, verb: str, every_pilot: str,
+) -> list[str]:  # fmt: skip
+    """One range table per scenario of ``role``, then their pilot-independent part."""
+    intro = f"Swept values whose level {verb} the original by more than {margin:g} points."
+    parts = ["", f"### {title}", "", intro]
+    for o in originals[originals["role"] == role].itertuples():
+        parts += ["", f"#### {o.scenario} (original {pct(o.original_pct)} %)", "",
+                  range_table(found, o.scenario)]  # fmt: skip
+    inter = s1.intersection(t, found, role)
+    parts += ["", every_pilot]
+    for group in dict.fromkeys(i["group"] for i in inter):
+        parts += ["", f"Group: `{group}`", "", intersection_table(inter, group)]
+    return parts
