@@ -31,33 +31,31 @@ def first_violation(data, rows, limits, n_valid):
     """Per member, the tick count up to and including the first sample where a row in
     ``rows`` is non-finite or beyond ``limits[r, member]`` (``n_valid`` is lowered in place).
 
-    data (n_ticks, n_signals, n); rows (r,); limits (r, n); n_valid (n,).
+    data (n_ticks, n_signals, n); rows (r,); limits (r, n); n_valid (n,). Ticks are the
+    outer loop: members are contiguous in ``data``.
     """
     n_ticks, _, n = data.shape
-    for j in range(n):
-        for k in range(min(n_ticks, n_valid[j])):
-            hit = False
-            for i in range(rows.shape[0]):
-                v = data[k, rows[i], j]
-                if not (abs(v) <= limits[i, j]):  # also true for NaN
-                    hit = True
-            if hit:
-                n_valid[j] = k + 1
-                break
+    for k in range(n_ticks):
+        for i in range(rows.shape[0]):
+            for j in range(n):
+                if k < n_valid[j] and not (abs(data[k, rows[i], j]) <= limits[i, j]):  # NaN too
+                    n_valid[j] = k + 1
 
 
 @njit(cache=True)
 def tracking_error(data, cmd_row, theta_row, q_row, n_valid, out):
     """Per member: RMS of ``cmd - theta`` and max |q| over its valid ticks -> out (n, 2)."""
-    n = data.shape[2]
+    n_ticks, _, n = data.shape
+    sums = np.zeros(n)
+    q_max = np.zeros(n)
+    for k in range(n_ticks):
+        for j in range(n):
+            if k < n_valid[j]:
+                e = data[k, cmd_row, j] - data[k, theta_row, j]
+                sums[j] += e * e
+                q = abs(data[k, q_row, j])
+                if q > q_max[j]:
+                    q_max[j] = q
     for j in range(n):
-        s = 0.0
-        q_max = 0.0
-        for k in range(n_valid[j]):
-            e = data[k, cmd_row, j] - data[k, theta_row, j]
-            s += e * e
-            q = abs(data[k, q_row, j])
-            if q > q_max:
-                q_max = q
-        out[j, 0] = np.sqrt(s / n_valid[j]) if n_valid[j] > 0 else np.nan
-        out[j, 1] = q_max if n_valid[j] > 0 else np.nan
+        out[j, 0] = np.sqrt(sums[j] / n_valid[j]) if n_valid[j] > 0 else np.nan
+        out[j, 1] = q_max[j] if n_valid[j] > 0 else np.nan
