@@ -26,7 +26,7 @@ Time is ``t = k * dt`` on an integer tick, never an accumulated float.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -65,7 +65,7 @@ class Block(ABC):
         raise NotImplementedError
 
     @abstractmethod
-    def step(self, k: int, state: Any, u: np.ndarray, y: np.ndarray) -> None:
+    def step(self, k: int, state: Any, u: tuple[np.ndarray, ...], y: np.ndarray) -> None:
         """Advance one tick.
 
         Parameters
@@ -80,16 +80,6 @@ class Block(ABC):
             Output rows of the bus, written in place (``y_k`` for feedthrough blocks,
             ``y_{k+1}`` for state blocks).
         """
-
-
-def stack_params(parts: list[Any]) -> Any:
-    """Concatenate per-member parameter dataclasses along their first axis."""
-    first = parts[0]
-    values = {
-        name: np.concatenate([np.asarray(getattr(p, name)) for p in parts], axis=0)
-        for name in first.__dataclass_fields__
-    }
-    return type(first)(**values)
 
 
 @dataclass
@@ -108,7 +98,7 @@ class Record:
     dt_s: float
     signals: list[str]
     data: np.ndarray
-    n_valid: np.ndarray = field(default=None)  # ticks recorded per member (ends at failure)
+    n_valid: np.ndarray | None = None  # ticks recorded per member (ends at failure)
     failure: str | None = None  # reason a block gave for ending the run (``Diverged``)
     failure_time_s: float | None = None
 
