@@ -54,6 +54,8 @@ class Options:
 def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
     """Fly every run not yet in the store and return the results table."""
     runs = campaign.runs
+    if options.workers < 0:
+        raise UserError(f"--workers must be 0 (all cores) or more, got {options.workers}")
     if len(runs) > campaign.keys.max_runs and not options.yes:
         raise UserError(
             f"{campaign.path}: {len(runs)} runs is more than max_runs = "
