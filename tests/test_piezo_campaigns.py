@@ -20,8 +20,8 @@ from harness.campaign import load_campaign
 from harness.errors import UserError
 from harness.execute import Options, run_campaign
 from harness.piezo.bandwidth import HALF_POWER, crossing_hz, sine_amplitude, sweep_ratios
-from harness.piezo.config import ReferenceConfig
-from harness.piezo.experiments import bandwidth, profile, resolution, table1
+from harness.piezo.config import PiezoScenario, ReferenceConfig
+from harness.piezo.experiments import bandwidth, profile, resolution, run_batch, table1
 from harness.report import piezo as report
 from harness.runner import fly
 
@@ -93,9 +93,7 @@ CASES = [
     pytest.param(10e-6, False, id="10um-without"),
     pytest.param(10e-6, True, id="10um-with"),
     pytest.param(1e-6, False, id="1um-without"),
-    pytest.param(1e-6, True, id="1um-with", marks=pytest.mark.xfail(
-        strict=True, reason="measured: a stationary 700 Hz, 1 µm sine keeps 0.85, not "
-        "0.707; the sweep's per-cycle fit is not stationary there (docs/piezo.md)")),
+    pytest.param(1e-6, True, id="1um-with"),
 ]  # fmt: skip
 
 
@@ -114,6 +112,22 @@ def test_sweep_bandwidth_is_a_stationary_sine_at_half_power(bw, amp_m, inverse):
     row = fly(sine).row
     assert row["status"] == "ok"
     assert row["amp_ratio"] == pytest.approx(HALF_POWER, abs=BW_TOL)
+
+
+def test_single_cycle_fits_of_a_small_sweep_stop_at_a_chatter_outlier():
+    # 1 µm with the inverse: chatter (≈ 0.1 µm) scatters one-cycle fits by about ±0.09,
+    # so the first single-cycle ratio below 0.707 comes ~100 Hz before the block fits'.
+    ref = ReferenceConfig(kind="sweep", amp_m=1e-6, freq_hz=1.0, freq_end_hz=1000.0,
+                          sweep_s=4.0, ramp_s=0.1)  # fmt: skip
+    rec = run_batch([PiezoScenario(reference=ref, duration_s=4.1, score_from_s=0.0)])
+    y = rec.signal("y_meas_m")
+    cycles, blocks = sweep_ratios(rec.time_s, y, ref, band=0.0), sweep_ratios(rec.time_s, y, ref)
+    assert (cycles["cycles"] == 1).all() and blocks["cycles"].max() > 50
+    assert crossing_hz(blocks) - crossing_hz(cycles) > 50.0
+    hi = cycles[(cycles["freq_hz"] > 600) & (cycles["freq_hz"] < 800)]["ratio"]
+    assert np.diff(hi).std() > 0.1  # cycle to cycle jumps, larger than the roll-off
+    hi = blocks[(blocks["freq_hz"] > 600) & (blocks["freq_hz"] < 900)]["ratio"]
+    assert (np.diff(hi) < 0).all()  # the blocks fall smoothly through 0.707
 
 
 def test_sweep_ratios_recover_a_known_roll_off():

@@ -1,8 +1,9 @@
 """Amplitude ratios of sine and swept-sine runs, and the closed-loop bandwidth.
 
 ``sine_amplitude`` fits the reference-frequency component of a signal; ``sweep_ratios``
-does the same cycle by cycle along a linear chirp (``ReferenceConfig.kind == "sweep"``),
-and ``crossing_hz`` finds the first frequency where that ratio falls to 1/√2 (−3 dB).
+does the same over blocks of whole cycles (5 % of the frequency each) along a linear
+chirp (``ReferenceConfig.kind == "sweep"``), and ``crossing_hz`` finds the first
+frequency where that ratio falls to 1/√2 (−3 dB).
 ``score_columns`` turns a run into the result columns ``amp_meas_nm``, ``amp_true_nm``,
 ``amp_ratio`` (sine runs) or ``bandwidth_hz`` (sweep runs); a run has only the
 columns that apply to it (a results table shows NaN for the others).
@@ -17,6 +18,7 @@ from harness.piezo.config import ReferenceConfig
 
 HALF_POWER = 1.0 / np.sqrt(2.0)
 COLUMNS = ("amp_meas_nm", "amp_true_nm", "amp_ratio", "bandwidth_hz")
+SWEEP_BAND = 0.05  # relative frequency span of a sweep fit block (sweep_ratios)
 
 
 def sine_amplitude(t_s: np.ndarray, y: np.ndarray, freq_hz: float) -> float:
@@ -42,11 +44,19 @@ def sine_amplitude(t_s: np.ndarray, y: np.ndarray, freq_hz: float) -> float:
     return float(np.hypot(coef[1], coef[2]))
 
 
-def sweep_ratios(t_s: np.ndarray, y_m: np.ndarray, ref: ReferenceConfig) -> pd.DataFrame:
-    """Per-cycle amplitude ratio of a linear-chirp run.
+def sweep_ratios(
+    t_s: np.ndarray, y_m: np.ndarray, ref: ReferenceConfig, band: float = SWEEP_BAND
+) -> pd.DataFrame:
+    """Amplitude ratio of a linear-chirp run, fitted over blocks of whole cycles.
 
-    Each whole cycle of the chirp's phase (the first and the last, partial one left out)
-    is fitted with an offset and the cycle's cosine and sine of the *chirp phase*.
+    The whole cycles of the chirp's phase (the first and the last, partial one left out)
+    are grouped into consecutive blocks, each as many cycles as fit in a frequency band
+    of ``band`` × its start frequency (at least one cycle); each block is fitted with an
+    offset and the cosine and sine of the *chirp phase*. ``band = 0`` fits every cycle
+    alone. One cycle is too short for a small signal: at 1 µm and 700 Hz the loop's
+    switching chatter (≈ 0.1 µm RMS, 100–350 Hz) scatters single-cycle fits of a
+    *stationary* sine by ±0.09 (0.70 to 1.05 about 0.85), and ``crossing_hz`` then
+    stops at the first low outlier (docs/piezo.md, "Bandwidth").
 
     Parameters
     ----------
@@ -56,12 +66,16 @@ def sweep_ratios(t_s: np.ndarray, y_m: np.ndarray, ref: ReferenceConfig) -> pd.D
         Displacement (m), same length.
     ref : ReferenceConfig
         The run's reference (``kind == "sweep"``).
+    band : float
+        Relative frequency span of a block (default 0.05: 35 Hz, about 100 cycles, at
+        700 Hz; one cycle below 100 Hz at 250 Hz/s).
 
     Returns
     -------
     DataFrame
-        ``freq_hz`` (instantaneous frequency at the cycle's mean time, Hz) and ``ratio``
-        (fitted amplitude / ``ref.amp_m``), in sweep order.
+        ``freq_hz`` (instantaneous frequency at the block's mean time, Hz), ``ratio``
+        (fitted amplitude / ``ref.amp_m``) and ``cycles`` (cycles in the block), in
+        sweep order.
     """
     t = t_s - ref.ramp_s
     keep = (t >= -1e-12) & (t <= ref.sweep_s + 1e-12)
@@ -69,17 +83,31 @@ def sweep_ratios(t_s: np.ndarray, y_m: np.ndarray, ref: ReferenceConfig) -> pd.D
     rate = (ref.freq_end_hz - ref.freq_hz) / ref.sweep_s
     phase_cyc = ref.freq_hz * t + 0.5 * rate * t * t
     cycle = np.floor(phase_cyc).astype(int)
+    last = int(cycle[-1]) if cycle.size else 0
+    first = np.searchsorted(cycle, np.arange(last + 1))  # first sample of each cycle
+    f_edge = np.abs(ref.freq_hz + rate * t[np.minimum(first, t.size - 1)])
     rows = []
-    for c in range(1, int(cycle[-1]) if cycle.size else 0):
-        sel = cycle == c
-        if sel.sum() < 4:
+    c0 = 1
+    while c0 < last:
+        c1 = c0 + 1  # the block is cycles c0 … c1 − 1; it ends at f_edge[c1]
+        while c1 < last and abs(f_edge[c1 + 1] - f_edge[c0]) <= band * f_edge[c0]:
+            c1 += 1
+        sl, cycles = slice(first[c0], first[c1]), c1 - c0
+        c0 = c1
+        n = sl.stop - sl.start
+        if n < 4:
             continue
-        ph = 2.0 * np.pi * phase_cyc[sel]
-        a = np.column_stack([np.ones(sel.sum()), np.cos(ph), np.sin(ph)])
-        coef = np.linalg.lstsq(a, y[sel], rcond=None)[0]
-        f_mid = ref.freq_hz + rate * float(np.mean(t[sel]))
-        rows.append({"freq_hz": f_mid, "ratio": float(np.hypot(coef[1], coef[2])) / ref.amp_m})
-    return pd.DataFrame(rows, columns=["freq_hz", "ratio"])
+        ph = 2.0 * np.pi * phase_cyc[sl]
+        a = np.column_stack([np.ones(n), np.cos(ph), np.sin(ph)])
+        coef = np.linalg.lstsq(a, y[sl], rcond=None)[0]
+        rows.append(
+            {
+                "freq_hz": ref.freq_hz + rate * float(np.mean(t[sl])),
+                "ratio": float(np.hypot(coef[1], coef[2])) / ref.amp_m,
+                "cycles": cycles,
+            }
+        )
+    return pd.DataFrame(rows, columns=["freq_hz", "ratio", "cycles"])
 
 
 def crossing_hz(table: pd.DataFrame, level: float = HALF_POWER) -> float:

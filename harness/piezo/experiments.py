@@ -206,8 +206,9 @@ def bandwidth(
 ) -> tuple[float, pd.DataFrame]:
     """Closed-loop bandwidth from a slow linear sweep (default 45 µm amplitude, as Table 1).
 
-    Returns the first frequency where the per-cycle amplitude ratio falls to 0.707
-    (linear interpolation; NaN if it never does) and the per-cycle table.
+    Returns the first frequency where the amplitude ratio, fitted over blocks of whole
+    cycles spanning 5 % of the frequency each (``sweep_ratios``), falls to 0.707 (linear
+    interpolation; NaN if it never does) and the block table.
     """
     ramp_s = 0.0 if amp_m >= 40e-6 else 0.1  # small sweeps first move to mid-stroke
     ref = ReferenceConfig(
