@@ -72,13 +72,19 @@ def find_onset(spec: RunSpec, config: OnsetConfig | None = None) -> OnsetResult:
 
 
 def _levels(spec: RunSpec, gains: np.ndarray) -> np.ndarray:
-    specs = [
-        spec.model_copy(update={"pilot": spec.pilot.model_copy(update={"gain": float(g)})})
-        for g in gains
-    ]
+    """ROVER level at each gain; a run that left its envelope counts as ``inf``.
+
+    A departure counts as PIO (conservative: in these loops it is the oscillation that
+    takes the aircraft out). A run that *failed* says nothing about PIO: it is an error.
+    """
+    specs = [with_gain(spec, g) for g in gains]
     rows = [o.row for o in fly_batch(specs)]
-    return np.array([r.get("pio_level_pct", np.nan) if r["status"] == "ok" else np.inf
-                     for r in rows])  # fmt: skip
+    for gain, row in zip(gains, rows, strict=True):
+        if row["status"] == "failed":
+            raise UserError(
+                f"onset search of {spec.name!r}: the run at gain {gain:.4g} failed: {row['reason']}"
+            )
+    return np.array([r["pio_level_pct"] if r["status"] == "ok" else np.inf for r in rows])
 
 
 def onset_key(reference: RunSpec) -> str:

@@ -47,7 +47,9 @@ def run(args: argparse.Namespace) -> int:
         elif lo is None:
             print(f"  {r['scenario']:<20} {r['pilot']:<10} PIO already at {hi:.4g}")
         else:
+            upper = r["levels_pct"][1]
+            upper_text = "left the envelope" if upper == float("inf") else f"{upper:.3g} %"
             print(f"  {r['scenario']:<20} {r['pilot']:<10} K = {hi:.4g}  "
-                  f"(level {r['levels_pct'][0]:.3g} % at {lo:.4g}, {r['levels_pct'][1]:.3g} % "
+                  f"(level {r['levels_pct'][0]:.3g} % at {lo:.4g}, {upper_text} "
                   f"at {hi:.4g}; {r['runs']} runs)")  # fmt: skip
     return 0
