@@ -49,7 +49,8 @@ def python_control_loop(spec: RunSpec) -> tuple[ct.InterconnectedSystem, np.ndar
 
     pilot = ct.nlsys(pilot_update, pilot_out, inputs=["theta_cmd", "theta"], outputs=["p"],
                      states=m + delay, dt=dt)  # fmt: skip
-    model, servo = linear_design(spec)
+    design = linear_design(spec)
+    model, servo = design.model, design.servo
     k_stick = np.radians(spec.controller.k_stick_deg)
 
     def servo_out(t, z, u, params):

@@ -24,7 +24,7 @@ from harness import build
 from harness.campaign import load_campaign
 from harness.execute import Options, _execute, make_tasks, run_campaign
 from harness.onset import resolve_onsets
-from harness.runner import fly_batch
+from harness.runner import fly_batch, fly_batches
 
 CAMPAIGN = Path(__file__).parents[1] / "campaigns" / "paper_stage1.yaml"
 
@@ -50,9 +50,10 @@ def main() -> None:
         whole = timed(lambda: run_campaign(campaign, Options(Path(tmp) / "b", progress=False)))
         sample = runs[:: max(1, n_runs // 96)][:96]
         clear_caches()
-        batch_1w = timed(lambda: fly_batch(runs))  # batch engine, one process, no store
+        # the batch engine as a worker runs it: batch after batch into one record buffer
+        batch_1w = timed(lambda: list(fly_batches(runs, reuse_records=True)))
         clear_caches()
-        one_1w = timed(lambda: fly_batch(sample, 1))
+        one_1w = timed(lambda: list(fly_batches(sample, 1, reuse_records=True)))
 
         def pool(workers: int) -> None:
             for _ in _execute(make_tasks(sample, workers, 1), workers, None, tmp, "none"):

@@ -62,15 +62,32 @@ def pilot_blocks(specs: list[RunSpec]) -> tuple[TaskSource, PilotBlock]:
     return TaskSource([s.task for s in specs], dt, n_ticks), PilotBlock(pilots)
 
 
+@dataclass(frozen=True)
+class LinearDesign:
+    """A run's linear model, its LQR servo, and the largest real part of the open- and
+    closed-loop poles (1/s; > 0 is unstable)."""
+
+    model: LinearModel
+    servo: Servo
+    open_loop_max_real: float
+    closed_loop_max_real: float
+
+
 @lru_cache(maxsize=4096)
-def _design(aircraft_json: str, controller_json: str) -> tuple[LinearModel, Servo]:
+def _design(aircraft_json: str, controller_json: str) -> LinearDesign:
     aircraft = AircraftConfig.model_validate_json(aircraft_json)
     model = build_model(aircraft.model, **aircraft.derivatives)
-    return model, design_servo(model, LQRConfig.model_validate_json(controller_json))
+    servo = design_servo(model, LQRConfig.model_validate_json(controller_json))
+    return LinearDesign(
+        model,
+        servo,
+        float(np.linalg.eigvals(model.A).real.max()),
+        float(np.linalg.eigvals(servo.A_m).real.max()),
+    )
 
 
-def linear_design(spec: RunSpec) -> tuple[LinearModel, Servo]:
-    """The run's linear model and its LQR servo (cached: sweeps repeat designs)."""
+def linear_design(spec: RunSpec) -> LinearDesign:
+    """The run's linear design (cached: sweeps repeat designs)."""
     fields = set(LQRConfig.model_fields) - {"kind"}
     controller = LQRConfig(**spec.controller.model_dump(include=fields))
     return _design(spec.aircraft.model_dump_json(), controller.model_dump_json())
@@ -78,10 +95,10 @@ def linear_design(spec: RunSpec) -> tuple[LinearModel, Servo]:
 
 def stability_columns(spec: RunSpec, record: Record) -> dict[str, Any]:
     """Largest real part of the open- and closed-loop poles (1/s): > 0 is unstable."""
-    model, servo = linear_design(spec)
+    design = linear_design(spec)
     return {
-        "open_loop_max_real": float(np.linalg.eigvals(model.A).real.max()),
-        "closed_loop_max_real": float(np.linalg.eigvals(servo.A_m).real.max()),
+        "open_loop_max_real": design.open_loop_max_real,
+        "closed_loop_max_real": design.closed_loop_max_real,
     }
 
 
@@ -90,14 +107,12 @@ def build_linear(specs: list[RunSpec]) -> Simulation:
     dt = specs[0].dt_s
     task, pilot = pilot_blocks(specs)
     designs = [linear_design(s) for s in specs]
-    models = [m for m, _ in designs]
-    servos = [servo for _, servo in designs]
     blocks = [
         task,
         pilot,
-        ServoBlock(servos, [s.controller.k_stick_deg for s in specs], dt),
+        ServoBlock([d.servo for d in designs], [s.controller.k_stick_deg for s in specs], dt),
         Actuator([s.actuator for s in specs], dt),
-        LinearPlant(models, dt),
+        LinearPlant([d.model for d in designs], dt),
     ]
     return Simulation(blocks, dt)
 

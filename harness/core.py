@@ -172,7 +172,9 @@ class Simulation:
         self.stateful = _readers_first([b for b in blocks if not b.feedthrough])
         self.blocks = blocks
 
-    def run(self, n_ticks: int, seeds: list[int] | None = None) -> Record:
+    def run(
+        self, n_ticks: int, seeds: list[int] | None = None, out: np.ndarray | None = None
+    ) -> Record:
         """Fly ``n_ticks`` ticks and return the record.
 
         Parameters
@@ -183,12 +185,17 @@ class Simulation:
             One seed per member (default 0). Block ``i`` of member ``j`` draws from
             ``SeedSequence([seeds[j], i])``, so streams are independent between blocks
             and do not depend on which batch a member is flown in.
+        out : ndarray, shape (n_ticks, n_signals, n), optional
+            Array to record into (reused by callers that fly batch after batch).
         """
         seeds = list(seeds) if seeds is not None else [0] * self.n
         if len(seeds) != self.n:
             raise WiringError(f"{len(seeds)} seeds for {self.n} members")
         bus = np.zeros((len(self.signals), self.n))
-        data = np.empty((n_ticks, len(self.signals), self.n))
+        shape = (n_ticks, len(self.signals), self.n)
+        if out is not None and out.shape != shape:
+            raise WiringError(f"record buffer has shape {out.shape}, the run needs {shape}")
+        data = out if out is not None else np.empty(shape)
         states = {
             id(b): b.reset([np.random.default_rng([seed, i]) for seed in seeds])
             for i, b in enumerate(self.blocks)

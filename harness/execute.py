@@ -24,7 +24,7 @@ from tqdm import tqdm
 from harness.campaign import Campaign
 from harness.errors import UserError
 from harness.onset import onset_table, resolve_onsets
-from harness.runner import MAX_BATCH, batches, fly_batch
+from harness.runner import MAX_BATCH, batches, fly_batches
 from harness.spec import RunSpec
 from harness.store import ResultsStore
 
@@ -129,13 +129,16 @@ def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -
 
 def fly_task(task: Task, out: str, record: str) -> list[tuple[str, dict[str, Any]]]:
     """Fly one task (in a worker) and return ``(spec JSON, row)`` per run."""
-    specs = [RunSpec.model_validate_json(t) for t in task.specs]
-    outcomes = fly_batch(specs, task.max_batch)
     from harness.recording_policy import maybe_record
 
-    for outcome in outcomes:
-        maybe_record(outcome, Path(out), record)
-    return [(o.spec.model_dump_json(), o.row) for o in outcomes]
+    specs = [RunSpec.model_validate_json(t) for t in task.specs]
+    rows: dict[int, tuple[str, dict[str, Any]]] = {}
+    # Records are reused batch to batch: each is recorded before the next batch flies.
+    for done in fly_batches(specs, task.max_batch, reuse_records=True):
+        for i, outcome in done:
+            maybe_record(outcome, Path(out), record)
+            rows[i] = (task.specs[i], outcome.row)
+    return [rows[i] for i in range(len(specs))]
 
 
 def _execute(

@@ -216,27 +216,50 @@ def summarize(time_s: np.ndarray, flags_one_member: np.ndarray) -> RoverScore:
     """
     t = np.asarray(time_s, dtype=np.float64)
     f = np.asarray(flags_one_member, dtype=bool)
-    if f.ndim == 3 and f.shape[2] == 1:
-        f = f[:, :, 0]
-    if f.shape != (t.shape[0], PIO + 1):
-        raise ValueError(f"flags must have shape ({t.shape[0]}, {PIO + 1}), got {f.shape}")
-    if t.shape[0] < 2:
-        return RoverScore(0.0, dict.fromkeys(FLAG_NAMES, 0.0), [])
-    weight_s = np.append(np.diff(t), 0.0)
-    total_s = float(t[-1] - t[0])
-    pct = 100.0 * (weight_s @ f) / total_s
-    on = f[:, PIO]
-    edges = np.diff(np.concatenate(([0], on.view(np.int8), [0])))
-    starts = np.flatnonzero(edges == 1)
-    ends = np.flatnonzero(edges == -1)  # index after the last on-sample
-    intervals = [
-        (float(t[s]), float(t[min(e, t.shape[0] - 1)]))
-        for s, e in zip(starts, ends, strict=True)
-        if s < t.shape[0] - 1
-    ]
-    return RoverScore(
-        float(pct[PIO]), {name: float(pct[i]) for i, name in enumerate(FLAG_NAMES)}, intervals
-    )
+    if f.ndim == 2:
+        f = f[:, :, None]
+    if f.shape != (t.shape[0], PIO + 1, 1):
+        raise ValueError(f"flags must have shape ({t.shape[0]}, {PIO + 1}), got {f.shape[:2]}")
+    return summarize_batch(t, f, np.array([t.shape[0]]))[0]
+
+
+def summarize_batch(time_s: np.ndarray, flags: np.ndarray, n_valid: np.ndarray) -> list[RoverScore]:
+    """``summarize`` for every member of ``RoverStream.update``'s output at once.
+
+    Parameters
+    ----------
+    time_s : (m,) sample times (s).
+    flags : (m, 5, n) bool.
+    n_valid : (n,) samples that count per member (a member that stopped early).
+    """
+    t = np.asarray(time_s, dtype=np.float64)
+    m, _, n = flags.shape
+    # weight[k, j]: the time sample k of member j counts for (0 from its last sample on)
+    weight_s = np.zeros((m, n))
+    counts = np.arange(m - 1)[:, None] < (np.asarray(n_valid) - 1)[None, :]
+    weight_s[: m - 1] = np.diff(t)[:, None] * counts
+    total_s = weight_s.sum(axis=0)
+    on_s = np.einsum("kfn,kn->nf", flags, weight_s)
+    scores = []
+    for j, nj in enumerate(n_valid):
+        if nj < 2 or total_s[j] <= 0:
+            scores.append(RoverScore(0.0, dict.fromkeys(FLAG_NAMES, 0.0), []))
+            continue
+        pct = 100.0 * on_s[j] / total_s[j]
+        on = flags[:nj, PIO, j]
+        edges = np.diff(np.concatenate(([0], on.view(np.int8), [0])))
+        starts = np.flatnonzero(edges == 1)
+        ends = np.flatnonzero(edges == -1)  # index after the last on-sample
+        intervals = [
+            (float(t[s]), float(t[min(e, nj - 1)]))
+            for s, e in zip(starts, ends, strict=True)
+            if s < nj - 1
+        ]
+        scores.append(RoverScore(
+            float(pct[PIO]), {name: float(pct[i]) for i, name in enumerate(FLAG_NAMES)},
+            intervals,
+        ))  # fmt: skip
+    return scores
 
 
 def check_signals(

@@ -14,7 +14,7 @@ from harness.build import BUILDERS, structure_key
 from harness.core import Record, Simulation
 from harness.errors import UserError
 from harness.kernels import first_violation, tracking_error
-from harness.rover import FLAG_NAMES, PIO, RoverStream, summarize
+from harness.rover import FLAG_NAMES, PIO, RoverStream, summarize_batch
 from harness.spec import RunSpec, flat_params
 
 MAX_BATCH = 256  # members per batch: bounds the record's memory (~160 MB at 60 s)
@@ -42,11 +42,37 @@ def fly(spec: RunSpec) -> Outcome:
 def fly_batch(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> list[Outcome]:
     """Fly runs, sharing one batch between runs of the same structure; keeps order."""
     outcomes: dict[int, Outcome] = {}
+    for done in fly_batches(specs, max_batch):
+        outcomes.update(done)
+    return [outcomes[i] for i in range(len(specs))]
+
+
+def fly_batches(
+    specs: list[RunSpec], max_batch: int = MAX_BATCH, reuse_records: bool = False
+) -> Iterator[list[tuple[int, Outcome]]]:
+    """Fly runs batch by batch, yielding ``(index in specs, outcome)`` per finished batch.
+
+    With ``reuse_records`` every batch records into one buffer, so fresh memory is not
+    paged in for each batch (on a VM that costs as much as the simulation); an outcome's
+    ``record`` and ``rover_flags`` are then valid only until the next batch is yielded.
+    """
+    buffer = RecordBuffer() if reuse_records else None
     for indices in batches(specs, max_batch):
         group = [specs[i] for i in indices]
-        for i, outcome in zip(indices, _fly_group(group), strict=True):
-            outcomes[i] = outcome
-    return [outcomes[i] for i in range(len(specs))]
+        yield list(zip(indices, _fly_group(group, buffer), strict=True))
+
+
+class RecordBuffer:
+    """One growing float64 buffer handed out as the record array of each batch."""
+
+    def __init__(self) -> None:
+        self._flat = np.empty(0)
+
+    def get(self, shape: tuple[int, ...]) -> np.ndarray:
+        size = int(np.prod(shape))
+        if self._flat.size < size:
+            self._flat = np.empty(size)
+        return self._flat[:size].reshape(shape)
 
 
 def batches(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> Iterator[list[int]]:
@@ -61,16 +87,18 @@ def batches(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> Iterator[list[i
             yield members[start : start + max_batch]
 
 
-def _fly_group(specs: list[RunSpec]) -> list[Outcome]:
+def _fly_group(specs: list[RunSpec], buffer: RecordBuffer | None = None) -> list[Outcome]:
     start = time.perf_counter()
     try:
         sim = BUILDERS[specs[0].plant.kind].build(specs)
         envelope = Envelope(specs, sim)
-        record = sim.run(specs[0].n_ticks, seeds=[s.seed for s in specs])
+        n_ticks = specs[0].n_ticks
+        out = buffer.get((n_ticks, len(sim.signals), sim.n)) if buffer is not None else None
+        record = sim.run(n_ticks, seeds=[s.seed for s in specs], out=out)
         envelope.truncate(record)
     except Exception as exc:
         if len(specs) > 1:  # isolate the run that fails; the others still fly
-            return [o for s in specs for o in _fly_group([s])]
+            return [o for s in specs for o in _fly_group([s], buffer)]
         return [_failed(specs[0], exc, time.perf_counter() - start)]
     wall_s = (time.perf_counter() - start) / len(specs)
     return score_batch(specs, record, envelope, wall_s)
@@ -150,7 +178,7 @@ def score_batch(
         cmd = record.data[:, signals.index("pilot_cmd"), :]
         q = record.data[:, signals.index("q_rad_s"), :]
         flags = rover.update(record.time_s, cmd, q)  # skips non-finite samples itself
-        flags = np.ascontiguousarray(flags.transpose(2, 0, 1))  # (member, tick, flag)
+        scores = summarize_batch(record.time_s, flags, record.n_valid)
     outcomes = []
     tracking = tracking_columns(record)
     for j, spec in enumerate(specs):
@@ -165,8 +193,8 @@ def score_batch(
             row |= {"status": "ok", "reason": ""}
         member_flags = None
         if flags is not None:
-            member_flags = flags[j, :n]
-            score = summarize(record.time_s[:n], member_flags)
+            member_flags = flags[:n, :, j]
+            score = scores[j]
             row["pio_level_pct"] = score.pio_level_pct
             for name in FLAG_NAMES:
                 row[f"flag_{name}_pct"] = score.flags_pct[name]

@@ -43,7 +43,7 @@ BLOCKS = {
                  lambda: inputs(60, 1, 0.2)),
     "pilot": (lambda: pilot_blocks(_specs())[1], lambda: inputs(80, 2, 0.05)),
     "task": (lambda: pilot_blocks(_specs())[0], lambda: np.zeros((40, 0, 2))),
-    "lqr servo": (lambda: ServoBlock([linear_design(s)[1] for s in _specs()], [20.0, 10.0], DT),
+    "lqr servo": (lambda: ServoBlock([linear_design(s).servo for s in _specs()], [20.0, 10.0], DT),
                   lambda: inputs(60, 5, 0.05)),
     "m-mrac": (lambda: MMRACBlock([design_mmrac(build_model(), MMRACConfig(), DT)] * 2, DT),
                lambda: inputs(60, 5, 0.02)),
