@@ -48,6 +48,7 @@ class AircraftConfig(Section):
         if self.model not in AIRCRAFT_MODELS:
             raise ValueError(f"unknown aircraft {self.model!r}; known: {list(AIRCRAFT_MODELS)}")
         derivatives(self.model, **self.derivatives)  # raises with the nearest name
+        self.derivatives = dict(sorted(self.derivatives.items()))  # canonical: see run_id
         return self
 
 
@@ -137,8 +138,12 @@ class RunSpec(Section):
         return round(self.duration_s / self.dt_s)
 
     def run_id(self) -> str:
-        """Stable id from the parameters (the name is a label, not a parameter)."""
-        payload = json.dumps(self.model_dump(exclude={"name"}), sort_keys=True)
+        """Stable id from the parameters (the name is a label, not a parameter).
+
+        Fields serialise in declaration order and the one free-form mapping
+        (``aircraft.derivatives``) is sorted on validation, so the JSON is canonical.
+        """
+        payload = self.model_dump_json(exclude={"name"})
         return hashlib.sha256(payload.encode()).hexdigest()[:12]
 
 

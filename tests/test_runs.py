@@ -81,3 +81,11 @@ def test_a_run_that_raises_and_a_run_that_diverges_are_recorded_and_the_others_c
     assert rows[2]["status"] == "diverged"
     assert "|theta|" in rows[2]["reason"] and "above limit 1 deg" in rows[2]["reason"]
     assert rows[2]["duration_flown_s"] < 20.0
+
+
+def test_run_id_is_canonical_and_changes_with_any_parameter():
+    a = spec(aircraft={"derivatives": {"Cmq": -10.0, "Cma": -1.0}})
+    b = spec(aircraft={"derivatives": {"Cma": -1.0, "Cmq": -10.0}}, name="another label")
+    assert a.run_id() == b.run_id()  # key order and the name are not parameters
+    assert spec(aircraft={"derivatives": {"Cmq": -10.0, "Cma": -1.01}}).run_id() != a.run_id()
+    assert a.model_copy(update={"seed": a.seed + 1}).run_id() != a.run_id()
