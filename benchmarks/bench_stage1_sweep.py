@@ -35,6 +35,15 @@ def clear_caches() -> None:
     build._pilot.cache_clear()
 
 
+def best_of(n: int, fn) -> float:
+    """Fastest of ``n`` timings, each starting with empty design caches."""
+    times = []
+    for _ in range(n):
+        clear_caches()
+        times.append(timed(fn))
+    return min(times)
+
+
 def timed(fn) -> float:
     start = time.perf_counter()
     fn()
@@ -52,15 +61,14 @@ def main() -> None:
         clear_caches()
         # the batch engine as a worker runs it: batch after batch into one record buffer
         batch_1w = timed(lambda: list(fly_batches(runs, reuse_records=True)))
-        clear_caches()
-        one_1w = timed(lambda: list(fly_batches(sample, 1, reuse_records=True)))
+        one_1w = best_of(3, lambda: list(fly_batches(sample, 1, reuse_records=True)))
 
         def pool(workers: int) -> None:
             for _ in _execute(make_tasks(sample, workers, 1), workers, None, tmp, "none"):
                 pass
 
-        one_pool_1w = timed(lambda: pool(1))
-        one_pool_2w = timed(lambda: pool(2))
+        one_pool_1w = best_of(2, lambda: pool(1))
+        one_pool_2w = best_of(2, lambda: pool(2))
     pc_runs = runs[:3]
     t = np.arange(n_steps) * runs[0].dt_s
     pc = 0.0
