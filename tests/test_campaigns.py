@@ -171,3 +171,34 @@ def test_a_campaign_killed_with_sigkill_resumes_with_every_run_exactly_once(
     assert all(after[k] == v for k, v in before.items())  # nothing re-run, nothing lost
     table = pd.read_parquet(out / "results.parquet")
     assert len(table) == 400 and table["run_id"].is_unique
+
+
+def test_a_campaign_runs_on_an_existing_dask_cluster(cli, campaign_file, tmp_path):
+    """A real scheduler and worker as separate processes on loopback, as a user has them."""
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
+    scheduler = subprocess.Popen(
+        [*dask, "--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+         "--nworkers", "1", "--no-dashboard"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        path = campaign_file(GRID.format(name="cluster", mode="grid"))
+        code, _, err = cli("run", path, "--out", tmp_path / "local", "--quiet", "--workers", "1")
+        assert code == 0, err
+        code, _, err = cli("run", path, "--out", tmp_path / "dask", "--quiet", "--dask", address)
+        assert code == 0, err
+        pd.testing.assert_frame_equal(_table(tmp_path / "local"), _table(tmp_path / "dask"))
+    finally:
+        for proc in (worker, scheduler):
+            proc.terminate()
+            proc.wait(timeout=30)
