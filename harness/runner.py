@@ -161,8 +161,8 @@ class Envelope:
             if abs(bus[row]) > lim:
                 unit = "deg" if name == "theta" else "deg/s"
                 return (
-                    f"|{name}| = {np.degrees(abs(bus[row])):.1f} {unit} above limit "
-                    f"{np.degrees(lim):.0f} {unit} at t = {t:.3f} s"
+                    f"|{name}| = {np.degrees(abs(bus[row])):.4g} {unit} above limit "
+                    f"{np.degrees(lim):.4g} {unit} at t = {t:.3f} s"
                 )
         return f"stopped at t = {t:.3f} s"
 
@@ -214,7 +214,8 @@ def tracking_columns(record: Record) -> list[dict[str, float]]:
     out = np.empty((record.data.shape[2], 2))
     rows = [record.signals.index(s) for s in ("theta_cmd_rad", "theta_rad", "q_rad_s")]
     tracking_error(record.data, *rows, record.n_valid, out)
-    out = np.degrees(out)
+    with np.errstate(over="ignore"):  # a diverged member's error may overflow: inf is right
+        out = np.degrees(out)
     return [{"rms_theta_err_deg": float(a), "max_abs_q_deg_s": float(b)} for a, b in out]
 
 

@@ -89,3 +89,18 @@ def test_run_id_is_canonical_and_changes_with_any_parameter():
     assert a.run_id() == b.run_id()  # key order and the name are not parameters
     assert spec(aircraft={"derivatives": {"Cmq": -10.0, "Cma": -1.01}}).run_id() != a.run_id()
     assert a.model_copy(update={"seed": a.seed + 1}).run_id() != a.run_id()
+
+
+def test_a_run_that_overflows_to_non_finite_values_is_recorded_as_diverged():
+    # Statically unstable (Cma > 0) with an elevator that can barely move: the state grows
+    # until it overflows; the bounds are too wide to catch it first.
+    s = spec(
+        duration_s=60.0,
+        plant={"kind": "linear", "max_theta_deg": 1.7e308, "max_q_deg_s": 1.7e308},
+        aircraft={"derivatives": {"Cma": 5000.0}},
+        actuator={"position_limit_deg": 0.1},
+    )
+    row = fly(s).row
+    assert row["status"] == "diverged"
+    assert row["reason"].startswith("non-finite")  # names the signals that overflowed
+    assert row["duration_flown_s"] < 60.0
