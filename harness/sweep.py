@@ -130,7 +130,7 @@ def _point(values: dict[str, Any]) -> SweepPoint:
 
 
 def _fmt(value: Any) -> str:
-    return f"{value:.6g}" if isinstance(value, float) else str(value)
+    return f"{value + 0.0:.6g}" if isinstance(value, float) else str(value)  # no "-0"
 
 
 def _expand_glob(axis: str, defaults: dict[str, Any]) -> list[str]:

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 from harness.campaign import load_campaign
+from harness.onset import onset_key, with_gain
 from harness.runner import batches
 
 
@@ -22,12 +23,18 @@ def run(args: argparse.Namespace) -> int:
     campaign = load_campaign(args.campaign)
     runs = campaign.runs
     n_batches = sum(1 for _ in batches(runs))
+    onset_runs = [r for r in runs if r.pilot.gain_onset_factor is not None]
+    searches = len({onset_key(with_gain(b, 1.0)) for r, b in zip(runs, campaign.bases,
+                   strict=True) if r.pilot.gain_onset_factor is not None})  # fmt: skip
     first = [{"run_id": r.run_id(), "name": r.name, "seed": r.seed} for r in runs[: args.show]]
     if args.json:
         print(json.dumps({"campaign": campaign.name, "runs": len(runs), "batches": n_batches,
-                          "first": first}))  # fmt: skip
+                          "onset_searches": searches, "first": first}))  # fmt: skip
         return 0
     print(f"{campaign.name}: {len(runs)} runs in {n_batches} batches")
+    if onset_runs:
+        print(f"  {len(onset_runs)} runs fly at a multiple of a PIO onset gain: {searches} "
+              "onset searches run first (ids and seeds below are before that)")  # fmt: skip
     for r in first:
         print(f"  {r['run_id']}  {r['name']}  (seed {r['seed']})")
     if len(runs) > len(first):
