@@ -106,22 +106,34 @@ class ResultsStore:
             raise UserError(f"{self.out}: no run {run_id!r}; some stored ids: {known}")
         return RunSpec.model_validate_json(got[0])
 
-    def frame(self) -> pd.DataFrame:
-        """Every stored row, in the order the runs finished."""
+    def frame(self, current: bool = False) -> pd.DataFrame:
+        """Every stored row: in the campaign's order once ``export`` has set it (runs it
+        does not list last), else in the order the runs finished.
+
+        ``current`` keeps only the runs of the last export's campaign file (a resumed
+        store may also hold runs an earlier version of the file had).
+        """
         rows = [json.loads(r[0]) for r in self.db.execute("SELECT row FROM runs ORDER BY seq")]
-        return pd.DataFrame(rows)
+        frame = pd.DataFrame(rows)
+        order = self.meta("order")
+        if current and order and not frame.empty:
+            frame = frame[frame["run_id"].isin(set(order))]
+        if order and not frame.empty:
+            rank = {rid: i for i, rid in enumerate(order)}
+            frame = frame.sort_values(
+                "run_id", key=lambda s: s.map(rank).fillna(len(rank)), kind="stable"
+            ).reset_index(drop=True)
+        return frame
 
     def export(self, order: list[str] | None = None) -> pd.DataFrame:
         """Write ``results.parquet`` and ``results.csv`` (atomically); return the table.
 
         ``order`` (run ids) sorts the rows as the campaign lists its runs, so the tables
-        do not depend on which worker finished first.
+        do not depend on which worker finished first; it is kept for ``frame``.
         """
+        if order is not None:
+            self.set_meta("order", order)
         frame = self.frame()
-        if order is not None and not frame.empty:
-            rank = {rid: i for i, rid in enumerate(order)}
-            frame = frame.sort_values("run_id", key=lambda s: s.map(rank).fillna(len(rank)))
-            frame = frame.reset_index(drop=True)
         _atomic(self.out / "results.parquet", lambda p: frame.to_parquet(p, index=False))
         _atomic(self.out / "results.csv", lambda p: frame.to_csv(p, index=False))
         return frame

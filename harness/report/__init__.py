@@ -94,7 +94,7 @@ def write_report(out: Path, margin_pp: float | None = None, fly: bool = True) ->
     out = Path(out)
     store = open_results(out)
     try:
-        frame = store.frame()
+        frame = store.frame(current=True)
         ctx = ReportContext(out, store, frame, MARGIN_PP if margin_pp is None else margin_pp, fly)
         ctx.figures.mkdir(parents=True, exist_ok=True)
         parts = [
