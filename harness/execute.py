@@ -84,26 +84,18 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             bar.set_postfix(done=bar.n, failed=failed)
         bar.close()
         store.export(order=[s.run_id() for s in runs])
-        return current_runs(store.frame(), runs)
+        return named_as_now(store.frame(current=True), runs)
     finally:
         store.close()
 
 
-def current_runs(frame: pd.DataFrame, runs: list[RunSpec]) -> pd.DataFrame:
-    """The rows of ``runs`` in their order, named as the file names them now.
-
-    A store that is resumed may also hold runs an earlier version of the file had, and a
-    run keeps its id when only its name changed; the exported tables keep every row.
-    """
-    names = {}
-    for spec in runs:
-        names.setdefault(spec.run_id(), spec.name)
+def named_as_now(frame: pd.DataFrame, runs: list[RunSpec]) -> pd.DataFrame:
+    """The campaign's rows with the names the file gives its runs now (a run keeps its
+    id when only its name changed)."""
     if frame.empty:
         return frame
-    rank = {rid: i for i, rid in enumerate(names)}
-    rows = frame[frame["run_id"].isin(names)]
-    rows = rows.sort_values("run_id", key=lambda s: s.map(rank)).reset_index(drop=True)
-    return rows.assign(name=rows["run_id"].map(names))
+    names = {spec.run_id(): spec.name for spec in reversed(runs)}  # first name wins
+    return frame.assign(name=frame["run_id"].map(names))
 
 
 def _unique(runs: list[RunSpec]) -> list[RunSpec]:
