@@ -30,3 +30,7 @@ class Diverged(Exception):
     def __init__(self, reason: str) -> None:
         super().__init__(reason)
         self.reason = reason
+
+
+class TrimError(UserError):
+    """The plant could not be trimmed at the requested condition (recorded as diverged)."""

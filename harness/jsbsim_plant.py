@@ -27,7 +27,7 @@ from pydantic import Field, model_validator
 
 from harness.config import Section
 from harness.core import Block
-from harness.errors import Diverged, UserError
+from harness.errors import Diverged, TrimError, UserError
 from harness.jsbsim_fcs import ElevatorMap, aircraft_xml, elevator_map
 
 # Both before the first FGFDMExec: no banner, no per-model chatter.
@@ -97,10 +97,6 @@ class JSBSimConfig(Section):
     def condition(self) -> str:
         """The trim condition in words, for messages."""
         return f"{self.model} at {self.altitude_ft:g} ft, Mach {self.mach:g}, level flight"
-
-
-class TrimError(UserError):
-    """JSBSim could not trim the aircraft at the requested condition."""
 
 
 # ----------------------------------------------------------------------------- trim

@@ -12,7 +12,7 @@ import numpy as np
 
 from harness.build import BUILDERS, structure_key
 from harness.core import Record, Simulation
-from harness.errors import UserError
+from harness.errors import TrimError, UserError
 from harness.kernels import first_violation, tracking_error
 from harness.rover import FLAG_NAMES, PIO, RoverStream, summarize_batch
 from harness.spec import RunSpec, flat_params
@@ -107,7 +107,7 @@ def _fly_group(specs: list[RunSpec], buffer: RecordBuffer | None = None) -> list
 def _failed(spec: RunSpec, exc: Exception, wall_s: float) -> Outcome:
     if isinstance(exc, UserError):
         reason = str(exc)
-        status = "diverged" if type(exc).__name__ == "TrimError" else "failed"
+        status = "diverged" if isinstance(exc, TrimError) else "failed"
     else:
         frame = traceback.extract_tb(exc.__traceback__)[-1]
         reason = f"{type(exc).__name__}: {exc} ({frame.filename.rsplit('/', 1)[-1]}:{frame.lineno})"
