@@ -23,7 +23,7 @@ from tqdm import tqdm
 
 from harness.campaign import Campaign
 from harness.errors import UserError
-from harness.onset import onset_table, resolve_onsets
+from harness.onset import known_onsets, onset_table, resolve_onsets
 from harness.runner import MAX_BATCH, batches, fly_batches
 from harness.spec import RunSpec
 from harness.store import ResultsStore
@@ -63,7 +63,8 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
         )
     store = ResultsStore(options.out, campaign.name, fresh=options.fresh)
     try:
-        runs, onsets = resolve_onsets(runs, campaign.bases, campaign.keys.onset)
+        known = known_onsets(store.meta("onsets"))  # a resumed campaign does not search again
+        runs, onsets = resolve_onsets(runs, campaign.bases, campaign.keys.onset, known)
         if onsets:
             store.set_meta("onsets", onset_table(onsets))
         done = store.done()

@@ -99,14 +99,19 @@ def with_gain(spec: RunSpec, gain: float) -> RunSpec:
 
 
 def resolve_onsets(
-    runs: list[RunSpec], bases: list[RunSpec], config: OnsetConfig
+    runs: list[RunSpec],
+    bases: list[RunSpec],
+    config: OnsetConfig,
+    known: dict[str, OnsetResult] | None = None,
 ) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, OnsetResult]]]:
     """Replace every ``gain_onset_factor`` by ``factor × onset gain`` of its scenario.
 
-    Returns the resolved runs and, per reference run id, the reference and its onset.
-    Each scenario's onset is searched once; a scenario whose pilot never reaches PIO in
-    the searched range is a user error (widen ``onset.gain_max``).
+    Returns the resolved runs and, per search key, the reference and its onset. Each
+    scenario's onset is searched once, unless ``known`` (from a resumed store, by
+    ``search_key``) already has it; a scenario whose pilot never reaches PIO in the
+    searched range is a user error (widen ``onset.gain_max``).
     """
+    known = known or {}
     found: dict[str, tuple[RunSpec, OnsetResult]] = {}
     resolved = []
     for run, base in zip(runs, bases, strict=True):
@@ -115,9 +120,10 @@ def resolve_onsets(
             resolved.append(run)
             continue
         reference = with_gain(base, config.gain_min)
-        key = onset_key(reference)
+        key = search_key(reference, config)
         if key not in found:
-            found[key] = (reference, find_onset(reference, config))
+            result = known.get(key) or find_onset(reference, config)
+            found[key] = (reference, result)
         onset = found[key][1]
         if onset.gain is None or onset.lower is None:
             raise UserError(
@@ -130,10 +136,22 @@ def resolve_onsets(
     return resolved, found
 
 
+def search_key(reference: RunSpec, config: OnsetConfig) -> str:
+    """What an onset search depends on: the scenario (``onset_key``) and the search."""
+    return f"{onset_key(reference)}:{config.model_dump_json()}"
+
+
+def known_onsets(table: list[dict[str, Any]] | None) -> dict[str, OnsetResult]:
+    """``onset_table`` rows stored by an earlier start, by search key."""
+    fields = ("lower", "upper", "level_lower_pct", "level_upper_pct", "runs")
+    return {row["key"]: OnsetResult(*(row[f] for f in fields)) for row in table or []}
+
+
 def onset_table(found: dict[str, tuple[RunSpec, OnsetResult]]) -> list[dict[str, Any]]:
     """One row per onset search: scenario, pilot, bracket and levels (for the report)."""
     return [
         {
+            "key": key,
             "scenario": ref.name,
             "pilot": ref.pilot.model,
             "onset_gain": res.gain,
@@ -143,5 +161,5 @@ def onset_table(found: dict[str, tuple[RunSpec, OnsetResult]]) -> list[dict[str,
             "level_upper_pct": res.level_upper_pct,
             "runs": res.runs,
         }
-        for ref, res in found.values()
+        for key, (ref, res) in found.items()
     ]

@@ -104,3 +104,20 @@ def test_a_run_that_overflows_to_non_finite_values_is_recorded_as_diverged():
     assert row["status"] == "diverged"
     assert row["reason"].startswith("non-finite")  # names the signals that overflowed
     assert row["duration_flown_s"] < 60.0
+
+
+def test_a_resumed_campaign_reuses_the_onset_gains_it_stored():
+    from harness.onset import OnsetResult, known_onsets, onset_table, resolve_onsets, search_key
+    from harness.onset import with_gain as at_gain
+
+    config = OnsetConfig(rel_tol=0.05)
+    base = spec(pilot={"model": "crossover", "gain_onset_factor": 2.0})
+    runs, found = resolve_onsets([base], [base], config)
+    (key,) = found
+    assert key == search_key(at_gain(base, config.gain_min), config)
+    assert runs[0].pilot.gain == pytest.approx(2.0 * found[key][1].gain)
+    # What the store keeps round-trips, and a stored result is used instead of a search.
+    assert known_onsets(onset_table(found)) == {key: found[key][1]}
+    stored = {key: OnsetResult(3.0, 3.21, 0.0, 1.0, 16)}
+    again, _ = resolve_onsets([base], [base], config, stored)
+    assert again[0].pilot.gain == pytest.approx(2.0 * 3.21)
