@@ -95,3 +95,31 @@ class _Source(Block):
 def _respond(block: PilotBlock, error: np.ndarray) -> np.ndarray:
     record = Simulation([_Source(error), block], DT).run(len(error))
     return record.signal("pilot_cmd")
+
+
+def test_a_pilot_model_from_a_campaign_plugin_flies_without_editing_the_harness(
+    tmp_path, monkeypatch, campaign_file
+):
+    (tmp_path / "my_pilots.py").write_text(
+        "from pilots.base import PilotModel, register_pilot\n\n"
+        "@register_pilot('delay-only')\n"
+        "class DelayOnly(PilotModel):\n"
+        "    def transfer_function(self):\n"
+        "        return [1.0], [1.0]\n"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    path = campaign_file(
+        "name: plugin\nduration_s: 10\nplugins: [my_pilots]\n"
+        "pilot: {model: delay-only, gain: 3.0}\n"
+    )
+    from harness.campaign import load_campaign
+    from harness.runner import fly
+
+    try:
+        (spec,) = load_campaign(path).runs
+        record = fly(spec).record
+    finally:
+        PILOT_MODELS.pop("delay-only", None)
+    error = record.signal("theta_cmd_rad") - record.signal("theta_rad")
+    expected = np.clip(-3.0 * np.r_[np.zeros(36), error[:-36]], -1.0, 1.0)
+    np.testing.assert_allclose(record.signal("pilot_cmd"), expected, atol=1e-12)
