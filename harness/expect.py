@@ -37,17 +37,11 @@ RESULT_COLUMNS = (
     "duration_flown_s", "recording",
 )  # fmt: skip
 # Columns the ``score`` of a plant kind's builder adds (harness.build.BUILDERS).
-_EXTRA_COLUMNS: set[str] = set()
 MAX_SHOWN = 20  # offending runs listed in a message
 COMPARE = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
            ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge}  # fmt: skip
 ARITH = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
          ast.Div: operator.truediv}  # fmt: skip
-
-
-def register_columns(*names: str) -> None:
-    """Declare result columns a plant or plugin adds, so checks may name them."""
-    _EXTRA_COLUMNS.update(names)
 
 
 @dataclass(frozen=True)
@@ -93,7 +87,7 @@ def known_columns(campaign: Campaign) -> set[str]:
     params = {key for spec in campaign.runs for key in flat_params(spec)}
     plants = {spec.plant.kind for spec in campaign.runs}
     scored = {c for kind in plants for c in BUILDERS[kind].columns}
-    return {"name", *RESULT_COLUMNS, *_EXTRA_COLUMNS, *scored, *params}
+    return {"name", *RESULT_COLUMNS, *scored, *params}
 
 
 def validate_expectations(campaign: Campaign) -> list[Expectation]:
