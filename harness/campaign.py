@@ -54,8 +54,8 @@ class CampaignKeys(Section):
         return value
 
 
-CAMPAIGN_KEYS = set(CampaignKeys.model_fields) - {"name", "seed"}
-RUN_KEYS = set(RunSpec.model_fields) - {"name", "seed"}
+CAMPAIGN_KEYS = set(CampaignKeys.model_fields)  # name and seed are the campaign's
+RUN_KEYS = set(RunSpec.model_fields) - CAMPAIGN_KEYS  # the defaults of every run
 
 
 @dataclass
@@ -80,16 +80,16 @@ def load_campaign(path: str | Path) -> Campaign:
     data, lines = load(path)
     if not isinstance(data, dict):
         raise UserError(f"{location(path, 1, None)}: a campaign file is a mapping of keys")
-    unknown = [k for k in data if k not in CAMPAIGN_KEYS | RUN_KEYS | {"name", "seed"}]
+    unknown = [k for k in data if k not in CAMPAIGN_KEYS | RUN_KEYS]
     if unknown:
-        allowed = sorted(CAMPAIGN_KEYS | RUN_KEYS | {"name", "seed"})
+        allowed = sorted(CAMPAIGN_KEYS | RUN_KEYS)
         near = difflib.get_close_matches(str(unknown[0]), allowed, n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
         raise UserError(
             f"{location(path, line_of(lines, (unknown[0],)), str(unknown[0]))}: unknown key"
             f"{hint}; allowed: {', '.join(allowed)}"
         )
-    meta = {k: v for k, v in data.items() if k in CAMPAIGN_KEYS | {"name", "seed"}}
+    meta = {k: v for k, v in data.items() if k in CAMPAIGN_KEYS}
     try:
         keys = CampaignKeys.model_validate(meta)
     except ValidationError as exc:
