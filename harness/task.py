@@ -63,9 +63,15 @@ class TaskSource(Block):
 
     def reset(self, rngs: list[np.random.Generator]) -> np.ndarray:
         time_s = np.arange(self.n_ticks) * self.dt_s
-        return np.stack(
-            [t.theta_cmd_rad(time_s, rng) for t, rng in zip(self.tasks, rngs, strict=True)], axis=1
-        )
+        table = np.empty((self.n_ticks, self.n))
+        drawn: dict[str, np.ndarray] = {}  # a task without random phases is drawn once
+        for j, (task, rng) in enumerate(zip(self.tasks, rngs, strict=True)):
+            random = any(s.phase_deg is None for s in task.sines)
+            key = "" if random else task.model_dump_json()
+            if random or key not in drawn:
+                drawn[key] = task.theta_cmd_rad(time_s, rng)
+            table[:, j] = drawn[key]
+        return table
 
     def step(self, k: int, state: np.ndarray, u: np.ndarray, y: np.ndarray) -> None:
         y[0] = state[k]
