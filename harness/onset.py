@@ -98,6 +98,23 @@ def with_gain(spec: RunSpec, gain: float) -> RunSpec:
     return spec.model_copy(update={"pilot": pilot})
 
 
+def search_onsets(
+    bases: list[RunSpec], config: OnsetConfig, known: dict[str, OnsetResult] | None = None
+) -> dict[str, tuple[RunSpec, OnsetResult]]:
+    """The onset of each distinct scenario in ``bases``, by ``search_key``.
+
+    Each scenario is searched once, unless ``known`` (from a resumed store) has it.
+    """
+    known = known or {}
+    found: dict[str, tuple[RunSpec, OnsetResult]] = {}
+    for base in bases:
+        reference = with_gain(base, config.gain_min)
+        key = search_key(reference, config)
+        if key not in found:
+            found[key] = (reference, known.get(key) or find_onset(reference, config))
+    return found
+
+
 def resolve_onsets(
     runs: list[RunSpec],
     bases: list[RunSpec],
@@ -106,25 +123,21 @@ def resolve_onsets(
 ) -> tuple[list[RunSpec], dict[str, tuple[RunSpec, OnsetResult]]]:
     """Replace every ``gain_onset_factor`` by ``factor × onset gain`` of its scenario.
 
-    Returns the resolved runs and, per search key, the reference and its onset. Each
-    scenario's onset is searched once, unless ``known`` (from a resumed store, by
-    ``search_key``) already has it; a scenario whose pilot never reaches PIO in the
-    searched range is a user error (widen ``onset.gain_max``).
+    Returns the resolved runs and ``search_onsets``' result for their scenarios. A
+    scenario whose pilot never reaches PIO in the searched range is a user error (widen
+    ``onset.gain_max``).
     """
-    known = known or {}
-    found: dict[str, tuple[RunSpec, OnsetResult]] = {}
+    pairs = list(zip(runs, bases, strict=True))
+    found = search_onsets(
+        [b for r, b in pairs if r.pilot.gain_onset_factor is not None], config, known
+    )
     resolved = []
-    for run, base in zip(runs, bases, strict=True):
+    for run, base in pairs:
         factor = run.pilot.gain_onset_factor
         if factor is None:
             resolved.append(run)
             continue
-        reference = with_gain(base, config.gain_min)
-        key = search_key(reference, config)
-        if key not in found:
-            result = known.get(key) or find_onset(reference, config)
-            found[key] = (reference, result)
-        onset = found[key][1]
+        onset = found[search_key(with_gain(base, config.gain_min), config)][1]
         if onset.gain is None or onset.lower is None:
             raise UserError(
                 f"scenario {base.name!r}: no PIO onset of pilot {base.pilot.model!r} in "

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from harness.campaign import load_campaign
-from harness.onset import find_onset, onset_key, with_gain
+from harness.onset import search_onsets
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,21 +20,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     campaign = load_campaign(args.campaign)
     config = campaign.keys.onset
-    seen: dict[str, dict] = {}
-    for base in campaign.bases:
-        reference = with_gain(base, config.gain_min)
-        if onset_key(reference) in seen:
-            continue
-        result = find_onset(reference, config)
-        seen[onset_key(reference)] = {
-            "scenario": base.name,
-            "pilot": base.pilot.model,
+    rows = [
+        {
+            "scenario": reference.name,
+            "pilot": reference.pilot.model,
             "onset_gain": result.gain,
             "bracket": [result.lower, result.upper],
             "levels_pct": [result.level_lower_pct, result.level_upper_pct],
             "runs": result.runs,
         }
-    rows = list(seen.values())
+        for reference, result in search_onsets(campaign.bases, config).values()
+    ]
     if args.json:
         print(json.dumps({"campaign": campaign.name, "threshold_pct": config.threshold_pct,
                           "rel_tol": config.rel_tol, "onsets": rows}))  # fmt: skip

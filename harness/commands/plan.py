@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from harness.campaign import load_campaign
-from harness.onset import onset_key, with_gain
+from harness.onset import search_key, with_gain
 from harness.runner import batches
 
 
@@ -24,8 +24,12 @@ def run(args: argparse.Namespace) -> int:
     runs = campaign.runs
     n_batches = sum(1 for _ in batches(runs))
     onset_runs = [r for r in runs if r.pilot.gain_onset_factor is not None]
-    searches = len({onset_key(with_gain(b, 1.0)) for r, b in zip(runs, campaign.bases,
-                   strict=True) if r.pilot.gain_onset_factor is not None})  # fmt: skip
+    config = campaign.keys.onset
+    searches = len({
+        search_key(with_gain(b, config.gain_min), config)
+        for r, b in zip(runs, campaign.bases, strict=True)
+        if r.pilot.gain_onset_factor is not None
+    })  # fmt: skip
     first = [{"run_id": r.run_id(), "name": r.name, "seed": r.seed} for r in runs[: args.show]]
     if args.json:
         print(json.dumps({"campaign": campaign.name, "runs": len(runs), "batches": n_batches,
