@@ -10,28 +10,22 @@ from __future__ import annotations
 import numpy as np
 
 from harness.actuator import Actuator
-from harness.build import pilot_blocks
+from harness.build import linear_design, pilot_blocks
 from harness.core import Block, Record, Simulation
-from harness.errors import UserError
 from harness.jsbsim_plant import JSBSimPlant
-from harness.linear747 import build_model
-from harness.lqr import ServoBlock, design_servo
+from harness.lqr import ServoBlock
 from harness.mmrac import MMRACBlock, MMRACConfig, design_mmrac
 from harness.spec import RunSpec
 
 
 def controller_block(spec: RunSpec, trim_rad: float) -> Block:
-    """The run's elevator law about ``trim_rad`` (rad): ``mmrac`` or fixed-gain ``lqr``."""
-    model = build_model(spec.aircraft.model, **spec.aircraft.derivatives)
+    """The run's elevator law about ``trim_rad`` (rad): ``mmrac`` or fixed-gain ``lqr``
+    (``RunSpec`` admits no other controller for this plant)."""
+    design = linear_design(spec)
     ctrl = spec.controller
     if isinstance(ctrl, MMRACConfig):
-        return MMRACBlock([design_mmrac(model, ctrl, spec.dt_s)], spec.dt_s, trim_rad)
-    if ctrl.kind == "lqr":
-        servo = design_servo(model, ctrl)
-        return ServoBlock([servo], [ctrl.k_stick_deg], spec.dt_s, trim_rad)
-    raise UserError(
-        f"controller.kind {ctrl.kind!r} cannot fly plant.kind 'jsbsim'; allowed: lqr, mmrac"
-    )
+        return MMRACBlock([design_mmrac(design.model, ctrl, spec.dt_s)], spec.dt_s, trim_rad)
+    return ServoBlock([design.servo], [ctrl.k_stick_deg], spec.dt_s, trim_rad)
 
 
 def build_jsbsim(specs: list[RunSpec]) -> Simulation:
