@@ -151,8 +151,11 @@ def test_a_campaign_killed_with_sigkill_resumes_with_every_run_exactly_once(
     stored = 0
     while time.monotonic() < deadline and proc.poll() is None:
         if db.exists():
-            with sqlite3.connect(db) as con:
-                stored = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+            try:
+                with sqlite3.connect(db) as con:
+                    stored = con.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
+            except sqlite3.OperationalError:  # the file exists, its tables not yet
+                stored = 0
             if stored > 0:
                 break
         time.sleep(0.05)
