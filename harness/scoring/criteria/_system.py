@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from functools import cached_property
 from typing import TYPE_CHECKING, Any, TypeAlias
 
@@ -24,10 +24,10 @@ if TYPE_CHECKING:  # python-control is accepted, never imported here (it loads m
 
 SystemLike: TypeAlias = (
     "control.TransferFunction | control.StateSpace | StateSpace"
-    " | tuple[Sequence[float], Sequence[float]]"
+    " | Rational | tuple[Sequence[float], Sequence[float]]"
 )
-"""A SISO system: a python-control TF or SS, a :class:`StateSpace`, or ``(num, den)``
-(highest power first)."""
+"""A SISO system: a python-control TF or SS, a :class:`StateSpace`, a validated
+:class:`Rational`, or ``(num, den)`` (highest power first)."""
 
 
 def _control_types() -> tuple[Any, Any] | None:
@@ -39,6 +39,8 @@ def _control_types() -> tuple[Any, Any] | None:
 
 _SS_ROUNDOFF = 1e-12  # state-space conversion only: coefficients at its roundoff level
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
+_GRID_POINTS = 64  # evaluations at this many points or more are grids, kept per system
+_GRIDS_KEPT = 4  # grids a system keeps its values on (the oldest dropped)
 
 
 @dataclass(frozen=True)
@@ -55,17 +57,28 @@ class Rational:
     off at 50 rad/s through them). The polynomials then serve the structure only (poles
     and zeros at the origin, low-frequency gain, the grid).
 
+    A product of systems (``factors``, e.g. a pilot and the aircraft it flies) takes its
+    values and roots from its factors, so an aircraft shared by several pilots is
+    evaluated on a grid once (every system keeps its values on the last few grids it was
+    evaluated on).
+
     Attributes
     ----------
     num, den : ndarray
         Polynomial coefficients, highest power first, leading coefficients non-zero.
     ss : tuple of ndarray, optional
         ``(A, B, C, D)`` of a state-space system.
+    factors : tuple of Rational
+        Systems whose product this one is (empty: none).
     """
 
     num: np.ndarray
     den: np.ndarray
     ss: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+    factors: tuple[Rational, ...] = ()
+    _on_grid: dict[bytes, tuple[np.ndarray, np.ndarray]] = field(
+        default_factory=dict, compare=False, repr=False
+    )
 
     def __call__(self, s: np.ndarray | complex) -> np.ndarray:
         """Value at complex ``s`` (vectorised)."""
@@ -75,8 +88,22 @@ class Rational:
     def log10_abs_angle(self, s: np.ndarray | complex) -> tuple[np.ndarray, np.ndarray]:
         """``(log10 |G(s)|, principal angle of G(s) in rad)`` at complex ``s``, exact in
         floating point for any coefficient scale (no under- or overflow)."""
+        if self.factors:
+            parts = [f.log10_abs_angle(s) for f in self.factors]
+            log_abs = np.sum([p[0] for p in parts], axis=0)
+            return log_abs, np.angle(np.exp(1j * np.sum([p[1] for p in parts], axis=0)))
+        s = np.asarray(s, dtype=complex)
+        if s.size < _GRID_POINTS:
+            return self._log10_abs_angle(s)
+        key = s.tobytes()
+        if key not in self._on_grid:
+            if len(self._on_grid) >= _GRIDS_KEPT:
+                self._on_grid.pop(next(iter(self._on_grid)))
+            self._on_grid[key] = self._log10_abs_angle(s)
+        return self._on_grid[key]
+
+    def _log10_abs_angle(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ss is not None:
-            s = np.asarray(s, dtype=complex)
             h = self.resolvent.values(s.reshape(-1))[:, 0, 0].reshape(s.shape)
             with np.errstate(divide="ignore"):
                 return np.log10(np.abs(h)), np.angle(h)
@@ -97,6 +124,8 @@ class Rational:
 
     @cached_property
     def _roots(self) -> np.ndarray:
+        if self.factors:
+            return np.concatenate([f.roots() for f in self.factors])
         poles = np.linalg.eigvals(self.ss[0]) if self.ss is not None else np.roots(self.den)
         return np.concatenate([np.roots(self.num), poles])
 
@@ -196,6 +225,8 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
         Non-finite coefficients, a zero denominator, a zero numerator, an improper system
         (numerator order above denominator order), a MIMO or discrete-time system.
     """
+    if isinstance(system, Rational):
+        return system
     types = _control_types()
     obj: Any = system  # a python-control object is known here only by its type
     from_ss = isinstance(obj, StateSpace) or (types is not None and isinstance(obj, types[0]))

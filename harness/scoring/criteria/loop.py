@@ -33,6 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from harness.core.statespace import StateSpace, series, tf2ss
+from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, gain_crossings, phase_crossings_every
 from harness.scoring.criteria._system import (
     FlatResult,
@@ -78,6 +79,9 @@ class LoopResult(FlatResult):
     small_gain_stable: float
 
 
+_PILOTS: Memo[Rational] = Memo(64)  # one object per pilot law: its values per grid once
+
+
 def open_loop(
     controlled_element: SystemLike,
     pilot_num: Sequence[float],
@@ -85,7 +89,9 @@ def open_loop(
     pilot_sense: float = -1.0,
 ) -> Rational:
     """Rational part of the unit-gain loop ``pilot_sense · Y_p · Y_c`` (delay excluded);
-    a state-space ``Y_c`` gives a state-space loop (values from the realization)."""
+    a state-space ``Y_c`` gives a state-space loop whose values are the product of the
+    pilot's and ``Y_c``'s (``Rational.factors``: a ``Y_c`` given as one ``Rational`` to
+    several pilots is evaluated on their grid once)."""
     yc = as_rational(controlled_element, "controlled_element")
     yp = as_rational((pilot_num, pilot_den), "pilot")
     if pilot_sense not in (-1.0, 1.0):
@@ -97,7 +103,11 @@ def open_loop(
     pilot = tf2ss(yp.num, yp.den)
     pilot = StateSpace(pilot.A, pilot_sense * pilot.B, pilot.C, pilot_sense * pilot.D)
     both = series(pilot, StateSpace(*yc.ss))
-    return replace(loop, ss=(both.A, both.B, both.C, both.D))
+    signed = _PILOTS.get_or_make(
+        arrays_key(pilot_sense * yp.num, yp.den),
+        lambda: as_rational((pilot_sense * yp.num, yp.den), "pilot"),
+    )
+    return replace(loop, ss=(both.A, both.B, both.C, both.D), factors=(signed, yc))
 
 
 def _small_gain_stable(loop: Rational, low_phase_deg: float) -> bool:

@@ -18,8 +18,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from harness.core.statespace import StateSpace, pade
+from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Response, as_rational
+from harness.scoring.criteria._system import Rational, Response, as_rational
 from harness.scoring.criteria.bandwidth import bandwidth_of
 from harness.scoring.criteria.cap import cap_from_longitudinal, short_period
 from harness.scoring.criteria.describing import saturation_df
@@ -104,6 +105,12 @@ class VehicleLoop:
     airframe_a: np.ndarray | None = None
     u0_m_s: float = math.nan
     criteria_model: str = "plant_linear"
+
+    @cached_property
+    def aircraft_key(self) -> tuple:
+        """``theta_per_cmd`` by value: vehicle loops with equal keys fly one aircraft."""
+        ss = self.theta_per_cmd
+        return arrays_key(ss.A, ss.B, ss.C, ss.D)
 
     @cached_property
     def rate_response(self) -> RateLoopResponse:
@@ -221,7 +228,7 @@ def loop_analysis_of(loop: PilotVehicleLoop) -> LoopResult:
 def loop_analyses(vehicle: VehicleLoop, gains: Sequence[float]) -> list[LoopResult]:
     """``loop_analysis_of`` at several gains of one vehicle loop (its response once)."""
     return loop_analysis_gains(
-        vehicle.theta_per_cmd,
+        controlled_element(vehicle),
         vehicle.pilot_num,
         vehicle.pilot_den,
         gains,
@@ -266,10 +273,25 @@ def attitude_response(vehicle: VehicleLoop) -> Response:
     return Response(as_rational(-vehicle.theta_per_cmd))
 
 
+# What depends on the aircraft alone, kept across batches (``_memo.py``): a campaign's
+# pilots fly the same aircraft in batches of their own.
+_CONTROLLED: Memo[Rational] = Memo(1024)
+_ATTITUDE: Memo[dict[str, float | str]] = Memo(4096)
+
+
+def controlled_element(vehicle: VehicleLoop) -> Rational:
+    """``θ/p`` as a validated system, one object per aircraft (``aircraft_key``): the
+    loops of every pilot that flies it share its values on their grid."""
+    return _CONTROLLED.get_or_make(
+        vehicle.aircraft_key, lambda: as_rational(vehicle.theta_per_cmd, "controlled_element")
+    )
+
+
 def attitude_key(vehicle: VehicleLoop) -> tuple:
-    """What the attitude columns depend on: vehicles with one key share them."""
-    return (id(vehicle.theta_per_cmd), vehicle.response_type, vehicle.category,
-            vehicle.aircraft_class, vehicle.criteria_model)  # fmt: skip
+    """What the attitude columns depend on, by value: vehicles with one key share them."""
+    airframe = () if vehicle.airframe_a is None else arrays_key(vehicle.airframe_a)
+    return (vehicle.aircraft_key, vehicle.response_type, vehicle.category,
+            vehicle.aircraft_class, vehicle.criteria_model, airframe, vehicle.u0_m_s)  # fmt: skip
 
 
 def attitude_columns(vehicle: VehicleLoop, resp: Response | None = None) -> dict[str, float | str]:
@@ -368,7 +390,6 @@ def loop_columns_batch(
     ``theta_per_cmd`` share the attitude criteria. A loop with no answer (e.g. no pitch
     control, so no attitude response) gets NaN in every one of ``columns``.
     """
-    attitude: dict[tuple, dict[str, float | str]] = {}
     groups: dict[int, list[int]] = {}
     for i, loop in enumerate(loops):
         groups.setdefault(id(loop.vehicle), []).append(i)
@@ -376,15 +397,16 @@ def loop_columns_batch(
     vehicles = [loops[m[0]].vehicle for m in groups.values()]
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
-    responses = batch_attitudes(vehicles)
+    responses = batch_attitudes([v for v in vehicles if _ATTITUDE.get(attitude_key(v)) is None])
     for members, onset, analysis in zip(groups.values(), onsets, analyses, strict=True):
         vehicle = loops[members[0]].vehicle
         try:
             key = attitude_key(vehicle)
-            if key not in attitude:
-                attitude[key] = attitude_columns(vehicle, responses.get(key))
+            attitude = _ATTITUDE.get(key)
+            if attitude is None:
+                attitude = _ATTITUDE.put(key, attitude_columns(vehicle, responses.get(key)))
             gains = [loops[i].gain for i in members]
-            rows = vehicle_columns(vehicle, gains, attitude[key], onset, analysis)
+            rows = vehicle_columns(vehicle, gains, attitude, onset, analysis)
         except (ValueError, np.linalg.LinAlgError):
             rows = [dict.fromkeys(columns, math.nan) for _ in members]
         for i, row in zip(members, rows, strict=True):
@@ -439,7 +461,7 @@ def batch_analyses(
     """``loop_analyses`` of every vehicle at each of its ``distinct_gains``, all vehicles
     at once (``loop_analysis_many``); where that fails, ``None`` for every vehicle, so
     each is computed, or fails, on its own."""
-    loops = [(v.theta_per_cmd, v.pilot_num, v.pilot_den, v.delay_s) for v in vehicles]
+    loops = [(controlled_element(v), v.pilot_num, v.pilot_den, v.delay_s) for v in vehicles]
     distinct = [distinct_gains(g) for g in gains]
     try:
         return list(loop_analysis_many(loops, distinct, omega_range_rad_s=OMEGA_RANGE_RAD_S))

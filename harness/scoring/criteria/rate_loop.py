@@ -20,12 +20,45 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._resolvent import Resolvent, hessenberg_solve
 from harness.scoring.criteria._system import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
 
 OLOP_RANGE_RAD_S = (1e-2, 1e2)  # as ``olop``'s default
 _LOW_RAD_S = (1e-7, 1e-6)  # where the low-frequency asymptote of L is read
+
+
+class ServoParts:
+    """The augmented aircraft's four responses ``[[G_θv, G_θr], [G_xv, G_xr]]``: what the
+    rate loops of every pilot flying one aircraft share (one object per aircraft,
+    ``servo_parts``), with its values on the last grids it was evaluated on.
+
+    Parameters
+    ----------
+    a, b, c : ndarray
+        ``(n, n)``, ``(n, 2)``, ``(2, n)``: states, inputs ``[v, r]``, outputs ``[θ, x]``.
+    """
+
+    def __init__(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
+        self.a, self.b, self.c = a, b, c
+        self.resolvent = Resolvent(a, b, c, np.zeros((2, 2)))
+        self.on_grid: dict[bytes, np.ndarray] = {}  # grid bytes -> (2, 2, F)
+
+    def keep(self, omega: np.ndarray, g: np.ndarray) -> None:
+        """Keep ``g`` ``(2, 2, F)``, the responses at grid ``omega`` (rad/s)."""
+        if len(self.on_grid) >= _GRIDS_KEPT:
+            self.on_grid.pop(next(iter(self.on_grid)))
+        self.on_grid[omega.tobytes()] = g
+
+
+_GRIDS_KEPT = 2
+_SERVOS: Memo[ServoParts] = Memo(512)  # ~100 kB each on the OLOP grid
+
+
+def servo_parts(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> ServoParts:
+    """The ``ServoParts`` of ``(a, b, c)``, one object per distinct aircraft (by value)."""
+    return _SERVOS.get_or_make(arrays_key(a, b, c), lambda: ServoParts(a, b, c))
 
 
 class RateLoopResponse:
@@ -59,14 +92,16 @@ class RateLoopResponse:
         pade_den: Sequence[float],
         k_stick_rad: float,
     ) -> None:
-        self.a, self.b = np.asarray(a, float), np.asarray(b, float)
-        self.c = np.zeros((2, self.a.shape[0]))
-        self.c[0, theta_index] = 1.0
-        self.c[1] = rate_row
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        c = np.zeros((2, a.shape[0]))
+        c[0, theta_index] = 1.0
+        c[1] = rate_row
+        self.servo = servo_parts(a, b, c)
+        self.a, self.b, self.c = self.servo.a, self.servo.b, self.servo.c
         self.pilot = (np.asarray(pilot_num, float), np.asarray(pilot_den, float))
         self.pade = (np.asarray(pade_num, float), np.asarray(pade_den, float))
         self.k_stick_rad = float(k_stick_rad)
-        self.resolvent = Resolvent(self.a, self.b, self.c, np.zeros((2, 2)))
+        self.resolvent = self.servo.resolvent
 
 
 class RateLoopStack:
@@ -81,6 +116,7 @@ class RateLoopStack:
     """
 
     def __init__(self, responses: Sequence[RateLoopResponse]) -> None:
+        self.servos = [r.servo for r in responses]
         self.a = np.stack([r.a for r in responses])  # (V, n, n)
         self.b = np.stack([r.b for r in responses])  # (V, n, 2)
         self.c = np.stack([r.c for r in responses])  # (V, 2, n)
@@ -103,15 +139,25 @@ class RateLoopStack:
 
     def parts_grid(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of every vehicle at the grid ``omega`` (rad/s): G ``(2, 2, V, F)``
-        (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)``; vehicles in chunks of a few
-        tens of MB (``hessenberg_solve`` over vehicles and frequencies at once)."""
-        s = 1j * np.asarray(omega, float)
+        (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)``. G of each distinct aircraft
+        once (``ServoParts``), those not yet known in chunks of a few tens of MB
+        (``hessenberg_solve`` over vehicles and frequencies at once)."""
+        omega = np.asarray(omega, float)
+        s = 1j * omega
         n_veh, n = self.h.shape[:2]
-        chunk = max(1, _CHUNK_ELEMENTS // max(1, n * n * s.size))
         g = np.empty((2, 2, n_veh, s.size), dtype=complex)
-        for lo in range(0, n_veh, chunk):
-            part = slice(lo, lo + chunk)
-            k = self.h[part].shape[0]
+        key = omega.tobytes()
+        first: dict[int, int] = {}  # servo object -> the first vehicle that has it
+        todo = []
+        for v, servo in enumerate(self.servos):
+            if key in servo.on_grid:
+                g[:, :, v] = servo.on_grid[key]
+            elif first.setdefault(id(servo), v) == v:
+                todo.append(v)
+        chunk = max(1, _CHUNK_ELEMENTS // max(1, n * n * s.size))
+        for lo in range(0, len(todo), chunk):
+            part = np.array(todo[lo : lo + chunk])
+            k = part.size
             m = np.empty((n, n, k, s.size), dtype=complex)
             m[...] = -np.moveaxis(self.h[part], 0, -1)[..., None]
             m[np.arange(n), np.arange(n)] += s
@@ -120,6 +166,11 @@ class RateLoopStack:
             y = hessenberg_solve(m.reshape(n, n, -1), x.reshape(n, 2, -1))
             y = np.moveaxis(y.reshape(n, 2, k, s.size), (2, 3), (0, 1))  # (k, F, n, 2)
             g[:, :, part] = np.moveaxis(self.ch[part, None] @ y, (2, 3), (0, 1))
+            for v in part:
+                self.servos[v].keep(omega, g[:, :, v].copy())
+        for v, servo in enumerate(self.servos):
+            if first.get(id(servo), v) != v:
+                g[:, :, v] = g[:, :, first[id(servo)]]
         member = np.arange(n_veh)
         return g, self._pilot_path(member, np.broadcast_to(s, (n_veh, s.size)))
 
