@@ -118,6 +118,12 @@ class Rational:
             raise ValueError("a Rational without a realization has no resolvent")
         return Resolvent(*self.ss)
 
+    def negated(self) -> Rational:
+        """``-G``: the numerator and the realization's output negated, exactly."""
+        ss = None if self.ss is None else (self.ss[0], self.ss[1], -self.ss[2], -self.ss[3])
+        factors = (self.factors[0].negated(), *self.factors[1:]) if self.factors else ()
+        return Rational(num=-self.num, den=self.den, ss=ss, factors=factors)
+
     def roots(self) -> np.ndarray:
         """Zeros and poles together (for choosing the frequency grid)."""
         return self._roots

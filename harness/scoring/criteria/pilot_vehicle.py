@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 from harness.core.statespace import StateSpace, pade
 from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Rational, Response, as_rational
+from harness.scoring.criteria._system import Rational, Response, as_rational, refine
 from harness.scoring.criteria.bandwidth import bandwidth_of
 from harness.scoring.criteria.cap import cap_from_longitudinal, short_period
 from harness.scoring.criteria.describing import saturation_df
@@ -270,7 +270,7 @@ def short_period_scale_rad_s(airframe_a: np.ndarray | None) -> float:
 
 def attitude_response(vehicle: VehicleLoop) -> Response:
     """The frequency response of ``-θ/p``: nose-up attitude per nose-up command."""
-    return Response(as_rational(-vehicle.theta_per_cmd))
+    return Response(controlled_element(vehicle).negated())
 
 
 # What depends on the aircraft alone, kept across batches (``_memo.py``): a campaign's
@@ -347,20 +347,23 @@ def vehicle_columns(
     attitude: dict[str, float | str],
     onsets: Sequence[OlopResult] | None = None,
     analyses: Sequence[LoopResult] | None = None,
+    cycles: Sequence[dict[str, float]] | None = None,
 ) -> list[dict[str, float | str]]:
     """The criteria columns of one vehicle loop at each pilot gain: its response, phase
     crossings and ``k_crit`` once, the rate loop's responses once (``rate_loop.py``), the
-    gain-dependent columns per gain. ``onsets``, ``analyses``: the OLOP and the loop
-    analysis at each of ``distinct_gains(gains)`` where the caller has them
-    (``batch_onsets``, ``batch_analyses``)."""
+    gain-dependent columns per gain. ``onsets``, ``analyses``, ``cycles``: the OLOP, the
+    loop analysis and the pilot clip's cycle at each of ``distinct_gains(gains)`` where
+    the caller has them (``batch_onsets``, ``batch_analyses``, ``clip_cycles``)."""
     distinct = distinct_gains(gains)
     if analyses is None:
         analyses = loop_analyses(vehicle, distinct)
+    if cycles is None:
+        cycles = clip_cycles([(vehicle, k, pv) for k, pv in zip(distinct, analyses, strict=True)])
     if onsets is None:
         onsets = olop_gains(vehicle.rate_response, distinct, vehicle.rate_limit_rad_s,
                             vehicle.command_amplitude_rad)  # fmt: skip
     by_gain = {}
-    for k, pv, onset in zip(distinct, analyses, onsets, strict=True):
+    for k, pv, onset, cycle in zip(distinct, analyses, onsets, cycles, strict=True):
         out: dict[str, float | str] = {
             "k_crit": pv.k_crit,
             "omega_crit_rad_s": pv.omega_crit_rad_s,
@@ -369,7 +372,7 @@ def vehicle_columns(
             "crossover_rad_s": pv.crossover_rad_s,
         }
         out |= attitude
-        out |= pilot_clip_cycle(PilotVehicleLoop(vehicle, k), pv.k_crit, pv.omega_crit_rad_s)
+        out |= cycle
         out |= {
             "olop_frequency_rad_s": onset.olop_frequency_rad_s,
             "olop_phase_deg": onset.olop_phase_deg,
@@ -397,8 +400,10 @@ def loop_columns_batch(
     vehicles = [loops[m[0]].vehicle for m in groups.values()]
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
+    cycles = batch_clip_cycles(vehicles, gains_of, analyses)
     responses = batch_attitudes([v for v in vehicles if _ATTITUDE.get(attitude_key(v)) is None])
-    for members, onset, analysis in zip(groups.values(), onsets, analyses, strict=True):
+    for members, onset, analysis, cycle in zip(groups.values(), onsets, analyses, cycles,
+                                               strict=True):  # fmt: skip
         vehicle = loops[members[0]].vehicle
         try:
             key = attitude_key(vehicle)
@@ -406,7 +411,7 @@ def loop_columns_batch(
             if attitude is None:
                 attitude = _ATTITUDE.put(key, attitude_columns(vehicle, responses.get(key)))
             gains = [loops[i].gain for i in members]
-            rows = vehicle_columns(vehicle, gains, attitude, onset, analysis)
+            rows = vehicle_columns(vehicle, gains, attitude, onset, analysis, cycle)
         except (ValueError, np.linalg.LinAlgError):
             rows = [dict.fromkeys(columns, math.nan) for _ in members]
         for i, row in zip(members, rows, strict=True):
@@ -499,19 +504,57 @@ def pilot_clip_cycle(loop: PilotVehicleLoop, k_crit: float, omega_crit_rad_s: fl
     (``saturation_cycle``). Keys ``df_pilot_cmd_amp`` (the unclipped command's
     amplitude), ``df_pilot_freq_rad_s``, ``df_pilot_q_pp_deg_s`` (the pitch-rate
     peak-to-peak it gives); NaN when K <= k_crit (no cycle)."""
+    result = LoopResult(loop.gain, *[math.nan] * 4, k_crit, omega_crit_rad_s, 1.0)
+    return clip_cycles([(loop.vehicle, loop.gain, result)])[0]
+
+
+def clip_cycles(rows: Sequence[tuple[VehicleLoop, float, LoopResult]]) -> list[dict[str, float]]:
+    """``pilot_clip_cycle`` of every ``(vehicle, gain K, its loop analysis)`` at once: the
+    amplitudes of all rows with ``K > k_crit`` by one vectorised root refinement of
+    ``N(A) = k_crit / K`` on ``1 <= A <= 1e6``."""
     nan = math.nan
-    out = {"df_pilot_cmd_amp": nan, "df_pilot_freq_rad_s": nan, "df_pilot_q_pp_deg_s": nan}
-    if not (math.isfinite(k_crit) and loop.gain > k_crit):
+    out = [{"df_pilot_cmd_amp": nan, "df_pilot_freq_rad_s": nan, "df_pilot_q_pp_deg_s": nan}
+           for _ in rows]  # fmt: skip
+    cycling = [i for i, (_, k, pv) in enumerate(rows) if math.isfinite(pv.k_crit) and k > pv.k_crit]
+    if not cycling:
         return out
-    amp = float(brentq(lambda a: saturation_df(a, 1.0) - k_crit / loop.gain, 1.0, 1e6))
-    w = omega_crit_rad_s
-    p_fundamental = saturation_df(amp, 1.0) * amp
-    q_amp = abs(1j * w * complex(loop.theta_per_cmd(1j * w))) * p_fundamental
-    return {
-        "df_pilot_cmd_amp": amp,
-        "df_pilot_freq_rad_s": w,
-        "df_pilot_q_pp_deg_s": 2.0 * math.degrees(q_amp),
-    }
+    ratio = np.array([rows[i][2].k_crit / rows[i][1] for i in cycling])
+    lo, hi = np.ones_like(ratio), np.full_like(ratio, 1e6)
+
+    def excess(a: np.ndarray) -> np.ndarray:
+        return _saturation_df_unit(a) - ratio
+
+    amp = refine(excess, lo, hi, excess(lo), excess(hi))
+    p_fundamental = _saturation_df_unit(amp) * amp
+    for i, a, p in zip(cycling, amp, p_fundamental, strict=True):
+        vehicle, w = rows[i][0], rows[i][2].omega_crit_rad_s
+        q_amp = abs(1j * w * complex(controlled_element(vehicle)(1j * w))) * p
+        out[i] = {"df_pilot_cmd_amp": float(a), "df_pilot_freq_rad_s": w,
+                  "df_pilot_q_pp_deg_s": 2.0 * math.degrees(q_amp)}  # fmt: skip
+    return out
+
+
+def _saturation_df_unit(amplitude: np.ndarray) -> np.ndarray:
+    """``saturation_df(A, 1.0)`` of every amplitude ``A >= 1`` (vectorised)."""
+    r = 1.0 / np.maximum(amplitude, 1.0)
+    return 2.0 / np.pi * (np.arcsin(r) + r * np.sqrt(1.0 - r * r))
+
+
+def batch_clip_cycles(
+    vehicles: Sequence[VehicleLoop],
+    gains: Sequence[Sequence[float]],
+    analyses: Sequence[Sequence[LoopResult] | None],
+) -> list[list[dict[str, float]] | None]:
+    """``clip_cycles`` of every vehicle at each of its ``distinct_gains``, all at once;
+    ``None`` for a vehicle without its analyses (it computes its own)."""
+    rows = [
+        (v, k, pv)
+        for v, g, found in zip(vehicles, gains, analyses, strict=True)
+        if found is not None
+        for k, pv in zip(distinct_gains(g), found, strict=True)
+    ]
+    flat = iter(clip_cycles(rows))
+    return [None if found is None else [next(flat) for _ in found] for found in analyses]
 
 
 def rate_limit_cycle(loop: PilotVehicleLoop) -> dict[str, float]:

@@ -171,8 +171,15 @@ class RateLoopStack:
         for v, servo in enumerate(self.servos):
             if first.get(id(servo), v) != v:
                 g[:, :, v] = g[:, :, first[id(servo)]]
-        member = np.arange(n_veh)
-        return g, self._pilot_path(member, np.broadcast_to(s, (n_veh, s.size)))
+        return g, self._pilot_paths_grid(s)
+
+    def _pilot_paths_grid(self, s: np.ndarray) -> np.ndarray:
+        """``P`` of every vehicle at the grid ``s`` ``(V, F)``: each distinct pilot path
+        (pilot, delay approximant, k_stick) evaluated once."""
+        rows = np.hstack([*self.pilot, *self.pade, self.k_stick_rad[:, None]])
+        _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
+        paths = self._pilot_path(first, np.broadcast_to(s, (first.size, s.size)))
+        return paths[inverse.reshape(-1)]
 
     def parts_at(self, member: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of vehicle ``member[i]`` at ``omega[i]`` (rad/s): ``(2, 2, R)``,
