@@ -504,7 +504,8 @@ def pilot_clip_cycle(loop: PilotVehicleLoop, k_crit: float, omega_crit_rad_s: fl
     (``saturation_cycle``). Keys ``df_pilot_cmd_amp`` (the unclipped command's
     amplitude), ``df_pilot_freq_rad_s``, ``df_pilot_q_pp_deg_s`` (the pitch-rate
     peak-to-peak it gives); NaN when K <= k_crit (no cycle)."""
-    result = LoopResult(loop.gain, *[math.nan] * 4, k_crit, omega_crit_rad_s, 1.0)
+    nan = math.nan
+    result = LoopResult(loop.gain, nan, nan, nan, nan, k_crit, omega_crit_rad_s, 1.0)
     return clip_cycles([(loop.vehicle, loop.gain, result)])[0]
 
 
