@@ -10,6 +10,7 @@ rad/s, phases in degrees, gains in dB.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -80,12 +81,21 @@ class ResponseStack:
 
     def phase_deg_within(self, member: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """``Response.phase_deg_within`` of every pair (frequencies inside the grids)."""
-        guess = np.empty(member.size)
-        for v in np.unique(member):
-            rows = member == v
-            r = self.responses[v]
-            guess[rows] = np.interp(np.log(omega[rows]), np.log(r.omega), r._rational_phase_rad)
+        keyed, phases, lo, span = self._grids
+        guess = np.interp(np.log(omega) - lo + member * span, keyed, phases)
         return self.phase_deg(member, omega, guess)
+
+    @cached_property
+    def _grids(self) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Every response's ``log ω`` grid shifted to a span of its own, concatenated in
+        member order, with its unwrapped rational phase: one ``np.interp`` then serves
+        every member (a frequency inside member v's grid falls in v's span only)."""
+        logs = [np.log(r.omega) for r in self.responses]
+        lo = min(float(x[0]) for x in logs)
+        span = max(float(x[-1]) for x in logs) - lo + 1.0
+        keyed = np.concatenate([x - lo + v * span for v, x in enumerate(logs)])
+        phases = np.concatenate([r._rational_phase_rad for r in self.responses])
+        return keyed, phases, lo, span
 
 
 def phase_crossings_every(

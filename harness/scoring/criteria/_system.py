@@ -132,8 +132,18 @@ class Rational:
     def _roots(self) -> np.ndarray:
         if self.factors:
             return np.concatenate([f.roots() for f in self.factors])
-        poles = np.linalg.eigvals(self.ss[0]) if self.ss is not None else np.roots(self.den)
-        return np.concatenate([np.roots(self.num), poles])
+        return np.concatenate([np.roots(self.num), self.poles()])
+
+    def poles(self) -> np.ndarray:
+        """The poles: the factors' together, the realization's eigenvalues, or the roots
+        of the denominator."""
+        return self._poles
+
+    @cached_property
+    def _poles(self) -> np.ndarray:
+        if self.factors:
+            return np.concatenate([f.poles() for f in self.factors])
+        return np.linalg.eigvals(self.ss[0]) if self.ss is not None else np.roots(self.den)
 
     def origin_order(self) -> int:
         """Poles minus zeros at ``s = 0`` (the system type; negative for differentiators)."""

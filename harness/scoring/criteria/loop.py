@@ -79,7 +79,8 @@ class LoopResult(FlatResult):
     small_gain_stable: float
 
 
-_PILOTS: Memo[Rational] = Memo(64)  # one object per pilot law: its values per grid once
+# one entry per pilot law: its values on each grid computed once, its realization
+_PILOTS: Memo[tuple[Rational, StateSpace]] = Memo(64)
 
 
 def open_loop(
@@ -93,27 +94,33 @@ def open_loop(
     pilot's and ``Y_c``'s (``Rational.factors``: a ``Y_c`` given as one ``Rational`` to
     several pilots is evaluated on their grid once)."""
     yc = as_rational(controlled_element, "controlled_element")
-    yp = as_rational((pilot_num, pilot_den), "pilot")
     if pilot_sense not in (-1.0, 1.0):
         raise ValueError(f"pilot_sense must be +1 or -1, got {pilot_sense!r}")
-    num = pilot_sense * np.polymul(yp.num, yc.num)
-    loop = as_rational((num, np.polymul(yp.den, yc.den)), "pilot * controlled_element")
+    num, den = np.asarray(pilot_num, float), np.asarray(pilot_den, float)
+    pilot, pilot_ss = _PILOTS.get_or_make(arrays_key(num, den, np.array(pilot_sense)),
+                                          lambda: _signed_pilot(num, den, pilot_sense))  # fmt: skip
+    product = (np.convolve(pilot.num, yc.num), np.convolve(pilot.den, yc.den))
+    loop = as_rational(product, "pilot * controlled_element")
     if yc.ss is None:
         return loop
-    pilot = tf2ss(yp.num, yp.den)
-    pilot = StateSpace(pilot.A, pilot_sense * pilot.B, pilot.C, pilot_sense * pilot.D)
-    both = series(pilot, StateSpace(*yc.ss))
-    signed = _PILOTS.get_or_make(
-        arrays_key(pilot_sense * yp.num, yp.den),
-        lambda: as_rational((pilot_sense * yp.num, yp.den), "pilot"),
-    )
-    return replace(loop, ss=(both.A, both.B, both.C, both.D), factors=(signed, yc))
+    both = series(pilot_ss, StateSpace(*yc.ss))
+    return replace(loop, ss=(both.A, both.B, both.C, both.D), factors=(pilot, yc))
+
+
+def _signed_pilot(
+    num: np.ndarray, den: np.ndarray, pilot_sense: float
+) -> tuple[Rational, StateSpace]:
+    """``pilot_sense · Y_p`` validated (values from its polynomials) and realized."""
+    yp = as_rational((num, den), "pilot")
+    ss = tf2ss(yp.num, yp.den)
+    signed = StateSpace(ss.A, pilot_sense * ss.B, ss.C, pilot_sense * ss.D)
+    return as_rational((pilot_sense * yp.num, yp.den), "pilot"), signed
 
 
 def _small_gain_stable(loop: Rational, low_phase_deg: float) -> bool:
     """Stable for small K > 0: no open-loop RHP poles, and the roots that start at the
     origin (integrators) leave it into the left half plane."""
-    poles = np.roots(loop.den)
+    poles = loop.poles()
     scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
     at_origin = np.abs(poles) <= 1e-8 * scale
     if np.any(poles[~at_origin].real > 1e-9 * scale):
