@@ -7,12 +7,12 @@ from typing import Any
 
 from pydantic import Field, ValidationError, ValidationInfo, field_validator, model_validator
 
-from harness.core.config import Section, located
+from harness.core.config import EvolvingSection, located
 from pilots.base import PilotModel
 from pilots.registry import pilot_model
 
 
-class PilotConfig(Section):
+class PilotConfig(EvolvingSection):
     """``pilot:``: model name, gain K, delay and the model's own coefficients."""
 
     model: str = "tustin"

@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 from pydantic import Field, field_validator
 
-from harness.core.config import Section
+from harness.core.config import EvolvingSection, Section
 from harness.core.simulation import Block, Inputs
 
 DEFAULT_HOLDS = [[0.0, 0.0], [2.0, 3.0], [12.0, -3.0], [22.0, 2.0], [32.0, -2.0], [42.0, 3.0],
@@ -20,7 +20,7 @@ class Sine(Section):
     phase_deg: float | None = Field(None, description="None: drawn from the run's seed")
 
 
-class TaskConfig(Section):
+class TaskConfig(EvolvingSection):
     """Campaign section ``task:``. ``holds`` are ``[time_s, theta_deg]`` pairs: the
     command jumps to ``theta_deg`` at ``time_s`` and holds it."""
 

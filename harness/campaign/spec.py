@@ -10,7 +10,7 @@ from pydantic import BaseModel, Discriminator, Field, Tag, field_validator, mode
 from pydantic.fields import FieldInfo
 
 from harness.control.actuator import ActuatorConfig
-from harness.core.config import Section, kind_of, located
+from harness.core.config import EvolvingSection, kind_of, located
 from harness.plants.aircraft import AircraftConfig, CriteriaConfig
 from harness.plants.piezo.config import ReferenceConfig
 from harness.plants.registry import (
@@ -59,7 +59,7 @@ else:
     ControllerSection = _tagged_union(_controller_sections(), section_kind(_DEFAULT.controllers[0]))
 
 
-class RunSpec(Section):
+class RunSpec(EvolvingSection):
     """Everything that decides one run. Identical specs give identical results."""
 
     name: str = ""

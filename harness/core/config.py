@@ -23,18 +23,49 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 class Section(BaseModel):
     """A validated part of a campaign file.
 
-    ``added_fields`` names fields added after a campaign format was in use: while they hold
-    their default they are left out of the section's serialised form, so the canonical
-    JSON of older runs, and with it their run ids, stay as they were.
+    ``added_fields`` names fields added after a campaign format was in use; only an
+    ``EvolvingSection`` may have them (checked when the class is made).
     """
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False, validate_default=True)
     added_fields: ClassVar[tuple[str, ...]] = ()
 
+    @classmethod
+    def __pydantic_init_subclass__(cls, **kwargs: Any) -> None:
+        super().__pydantic_init_subclass__(**kwargs)
+        if cls.added_fields and not issubclass(cls, EvolvingSection):
+            raise TypeError(f"{cls.__name__} has added_fields: make it an EvolvingSection")
+
     def key(self, exclude: frozenset[str] = frozenset()) -> tuple:
         """A hashable value equal for sections with equal contents (for grouping runs),
         the fields ``exclude`` names left out."""
         return _frozen(self.model_dump(exclude=set(exclude)))
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_bool_numbers(cls, data: Any) -> Any:
+        """``duration_s: true`` is a mistake, not 1 s (pydantic reads a bool as 0 or 1):
+        refused wherever a field's type takes a number and no bool, also inside its
+        lists, tuples, mappings and unions (``gamma_x: [1, true]``, ``derivatives:
+        {Cmq: true}``). Nested sections check their own fields."""
+        if isinstance(data, dict) and _holds_bool(data):
+            for name, field in cls.model_fields.items():
+                if name in data:
+                    where = _bool_for_number(field.annotation, data[name])
+                    if where is not None:
+                        value = str(_at(data[name], where)).lower()
+                        raise located((name, *where), f"a number is needed, got {value}")
+        return data
+
+
+class EvolvingSection(Section):
+    """A section with fields added after a campaign format was in use (``added_fields``):
+    while they hold their default they are left out of the section's serialised form, so
+    the canonical JSON of older runs, and with it their run ids, stay as they were.
+
+    Only these sections serialise through Python (the other sections' dumps stay in
+    pydantic's own serializer: a campaign dumps every run's spec several times).
+    """
 
     @model_serializer(mode="wrap")
     def _omit_added_defaults(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
@@ -44,21 +75,17 @@ class Section(BaseModel):
                 del data[name]
         return data
 
-    @model_validator(mode="before")
-    @classmethod
-    def _no_bool_numbers(cls, data: Any) -> Any:
-        """``duration_s: true`` is a mistake, not 1 s (pydantic reads a bool as 0 or 1):
-        refused wherever a field's type takes a number and no bool, also inside its
-        lists, tuples, mappings and unions (``gamma_x: [1, true]``, ``derivatives:
-        {Cmq: true}``). Nested sections check their own fields."""
-        if isinstance(data, dict):
-            for name, field in cls.model_fields.items():
-                if name in data:
-                    where = _bool_for_number(field.annotation, data[name])
-                    if where is not None:
-                        value = str(_at(data[name], where)).lower()
-                        raise located((name, *where), f"a number is needed, got {value}")
-        return data
+
+def _holds_bool(value: Any) -> bool:
+    """Whether a bool is anywhere in ``value`` (its lists, tuples and mappings): most
+    sections have none, and then there is nothing for ``_no_bool_numbers`` to refuse."""
+    if isinstance(value, bool):
+        return True
+    if isinstance(value, dict):
+        return any(_holds_bool(v) for v in value.values())
+    if isinstance(value, list | tuple):
+        return any(_holds_bool(v) for v in value)
+    return False
 
 
 def _frozen(value: Any) -> Any:

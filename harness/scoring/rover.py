@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import pydantic
 
-from harness.core.config import Section
+from harness.core.config import EvolvingSection
 from harness.core.errors import UserError
 from harness.scoring import rover_kernel as rk
 
@@ -43,7 +43,7 @@ _FLOAT_FIELDS = (
 )
 
 
-class RoverThresholds(Section):
+class RoverThresholds(EvolvingSection):
     """ROVER thresholds: the campaign YAML section ``rover:`` (defaults: seed Table 1).
 
     Peak-to-peak values are between the last two opposite peaks; the dead bands are how
