@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import collections.abc
+import functools
 import types
 import typing
 from collections.abc import Callable
@@ -33,8 +34,14 @@ class Section(BaseModel):
 
     def key(self, exclude: frozenset[str] = frozenset()) -> tuple:
         """A hashable value equal for sections with equal contents (for grouping runs),
-        the fields ``exclude`` names left out."""
-        return _frozen(self.model_dump(exclude=set(exclude)))
+        the fields ``exclude`` names left out: ``(name, value)`` per field, nested
+        sections by their own key, lists as tuples, mappings sorted. Read from the
+        fields, not from ``model_dump`` (builders ask it of every run)."""
+        return tuple(
+            (name, _frozen(getattr(self, name)))
+            for name in _field_names(type(self))
+            if name not in exclude
+        )
 
     @model_serializer(mode="wrap")
     def _omit_added_defaults(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
@@ -61,7 +68,24 @@ class Section(BaseModel):
         return data
 
 
+@functools.cache
+def _field_names(cls: type[Section]) -> tuple[str, ...]:
+    return tuple(cls.model_fields)
+
+
+_LEAVES = frozenset({str, float, int, bool, type(None)})
+
+
 def _frozen(value: Any) -> Any:
+    kind = type(value)
+    if kind in _LEAVES:
+        return value
+    if kind is list or kind is tuple:  # holds: a list of pairs
+        return tuple([v if type(v) in _LEAVES else _frozen(v) for v in value])
+    if isinstance(value, Section):
+        return value.key()
+    if isinstance(value, BaseModel):
+        return _frozen(value.model_dump())
     if isinstance(value, dict):
         return tuple(sorted((k, _frozen(v)) for k, v in value.items()))
     if isinstance(value, (list, tuple)):

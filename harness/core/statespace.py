@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from harness.core.memo import Memo, frozen_array
+
 
 @dataclass(frozen=True, eq=False)
 class StateSpace:
@@ -102,13 +104,27 @@ def tf2ss(num: np.ndarray, den: np.ndarray) -> StateSpace:
 
 def zoh(model: StateSpace, dt_s: float) -> StateSpace:
     """Zero-order-hold discretisation at ``dt_s``: ``scipy.signal.cont2discrete``'s
-    ``zoh`` (one matrix exponential of ``[[A, B], [0, 0]] dt``), without ``scipy.signal``."""
+    ``zoh`` (one matrix exponential of ``[[A, B], [0, 0]] dt``), without ``scipy.signal``.
+
+    The discrete A and B depend on the continuous A, B and ``dt_s`` alone: they are
+    remembered by their exact values (``_EXPM``), so the pilots of an onset search, which
+    differ only in gain (C and D), share one exponential. They are read-only."""
+    n = model.nstates
+    key = (model.A.shape, model.B.shape, model.A.tobytes(), model.B.tobytes(), float(dt_s))
+    ms = _EXPM.get(key, lambda: _zoh_rows(model.A, model.B, dt_s))
+    return StateSpace(ms[:, :n], ms[:, n:], model.C, model.D)
+
+
+_EXPM: Memo[np.ndarray] = Memo(256)  # distinct (A, B, dt) of a process: a few pilot models
+
+
+def _zoh_rows(a: np.ndarray, b: np.ndarray, dt_s: float) -> np.ndarray:
+    """``[Ad, Bd]``: the first n rows of ``expm([[A, B], [0, 0]] dt)`` (read-only)."""
     from scipy.linalg import expm
 
-    n, m = model.nstates, model.ninputs
-    em = np.vstack((np.hstack((model.A, model.B)), np.zeros((m, n + m))))
-    ms = expm(dt_s * em)[:n, :]
-    return StateSpace(ms[:, :n], ms[:, n:], model.C, model.D)
+    n, m = b.shape
+    em = np.vstack((np.hstack((a, b)), np.zeros((m, n + m))))
+    return frozen_array(expm(dt_s * em)[:n, :])
 
 
 def pade(delay_s: float, order: int) -> tuple[list[float], list[float]]:

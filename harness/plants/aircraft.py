@@ -9,7 +9,8 @@ loop as M-MRAC's reference model, so both plants start from ``linear_design``.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from functools import partial
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -17,6 +18,7 @@ from pydantic import Field, model_validator
 
 from harness.control.lqr import LQRConfig, Servo, design_servo
 from harness.core.config import Section
+from harness.core.memo import Memo, frozen_array
 from harness.core.statespace import StateSpace
 from harness.plants.linear.model import (
     AIRCRAFT_MODELS,
@@ -101,42 +103,57 @@ class CriteriaConfig(Section):
 @dataclass(frozen=True)
 class LinearDesign:
     """A run's linear model, its LQR servo, and the largest real part of the open- and
-    closed-loop poles (1/s; > 0 is unstable)."""
+    closed-loop poles (1/s; > 0 is unstable).
+
+    ``key``: what the design was computed from, ``(aircraft.key(), LQR key without
+    k_stick_deg)``, for one from ``linear_designs`` (its arrays are then read-only: the
+    process shares it between runs); None for one made otherwise (another airframe)."""
 
     model: LinearModel
     servo: Servo
     open_loop_max_real: float
     closed_loop_max_real: float
+    key: tuple | None = field(default=None, compare=False)
 
 
-def _design(aircraft: AircraftConfig, controller: LQRConfig) -> LinearDesign:
+# Distinct designs (and servo loops) a process remembers: paper_stage1 has 221, flown by
+# 3 pilot models in 6 batches, each of which used to redesign its aircraft.
+DESIGNS_KEPT = 4096
+_DESIGNS: Memo[LinearDesign] = Memo(DESIGNS_KEPT)
+_NOT_THE_DESIGN = frozenset({"kind", "k_stick_deg"})  # LQR fields design_servo ignores
+
+
+def _design(aircraft: AircraftConfig, controller: LQRConfig, key: tuple) -> LinearDesign:
     model = build_model(aircraft.model, **aircraft.derivatives)
     servo = design_servo(model, controller)
+    for a in (model.A, model.B, servo.K_x, servo.A_m, servo.B_m):
+        frozen_array(a)
     return LinearDesign(
         model,
         servo,
         float(np.linalg.eigvals(model.A).real.max()),
         float(np.linalg.eigvals(servo.A_m).real.max()),
+        key,
     )
 
 
 def _lqr_of(spec: Any) -> LQRConfig:
     """The LQR fields of the run's controller (M-MRAC's reference model uses them too)."""
+    if isinstance(spec.controller, LQRConfig):
+        return spec.controller
     fields = set(LQRConfig.model_fields) - {"kind"}
     return LQRConfig(**spec.controller.model_dump(include=fields))
 
 
 def linear_designs(specs: Sequence[Any]) -> list[LinearDesign]:
     """The linear design of each run from its ``aircraft`` and the LQR fields of its
-    ``controller``, each distinct design computed once (sweeps repeat designs)."""
-    done: dict[tuple, LinearDesign] = {}
+    ``controller``: each distinct design is computed once per process (``DESIGNS_KEPT``
+    remembered) and the same object is returned for every run that has it."""
     out = []
     for spec in specs:
         lqr = _lqr_of(spec)
-        key = (spec.aircraft.key(), lqr.key())
-        if key not in done:
-            done[key] = _design(spec.aircraft, lqr)
-        out.append(done[key])
+        key = (spec.aircraft.key(), lqr.key(exclude=_NOT_THE_DESIGN))
+        out.append(_DESIGNS.get(key, partial(_design, spec.aircraft, lqr, key)))
     return out
 
 
@@ -184,7 +201,8 @@ def aircraft_facts(
     out = []
     for j, (spec, design) in enumerate(zip(specs, designs, strict=True)):
         key = (id(design), spec.actuator.key(), spec.controller.k_stick_deg,
-               spec.pilot.key(exclude=_GAINS), spec.task.key())  # fmt: skip
+               spec.pilot.key(exclude=_GAINS), spec.task.key(),
+               None if spec.criteria is None else spec.criteria.key())  # fmt: skip
         if key not in vehicles:
             vehicles[key] = vehicle_loop(spec, design, airframe)
         out.append(
@@ -202,17 +220,54 @@ def aircraft_facts(
 # ---------------------------------------------------------------- linear pilot-vehicle loop
 
 
-def _servo_matrices(
-    spec: Any, design: LinearDesign
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:  # design.model: the airframe used
-    """The aircraft + actuator + LQR servo with the actuator's rate as an open input.
+@dataclass(frozen=True, eq=False)
+class ServoLoop:
+    """The augmented aircraft (linear model, LQR servo, linear actuator) with the
+    actuator's rate as an open input, and ``θ/p`` with the pilot out of the loop.
 
-    States ``X = [du, w, q, theta, de, z]``; input columns: the actuator rate (rad/s) and
-    the pitch command r (rad). Returns ``(A, B, w_row, k_stick_rad)`` where
-    ``w_row @ X`` is the rate the linear actuator asks for, ``(de_cmd - de) / tau``.
+    Runs with one ``LinearDesign.key``, one ``actuator:`` section and one
+    ``controller.k_stick_deg`` share one object per process (``servo_loop``), so what
+    depends on it alone (the attitude criteria) can be computed once for all of them.
+
+    Attributes
+    ----------
+    a : ndarray (6, 6)
+        States ``X = [du, w, q, theta, de, z]``.
+    b : ndarray (6, 2)
+        Input columns: the actuator rate (rad/s) and the pitch command r (rad).
+    rate_row : ndarray (6,)
+        ``rate_row @ X`` is the rate the linear actuator asks for, ``(de_cmd - de) / tau``.
+    k_stick_rad : float
+        Pitch command per unit pilot command (rad).
+    theta_per_cmd : StateSpace
+        ``θ/p``: rad of attitude per unit pilot command (``theta_per_pilot_cmd``).
     """
+
+    a: np.ndarray
+    b: np.ndarray
+    rate_row: np.ndarray
+    k_stick_rad: float
+    theta_per_cmd: StateSpace
+
+
+_SERVO_LOOPS: Memo[ServoLoop] = Memo(DESIGNS_KEPT)
+
+
+def servo_loop(spec: Any, design: LinearDesign) -> ServoLoop:
+    """The run's ``ServoLoop`` on ``design.model`` (the airframe used): one object per
+    ``(design.key, actuator.key(), k_stick_deg)`` in the process, arrays read-only; a
+    design without a key (another airframe) gets a fresh one."""
+    if design.key is None:
+        return _servo_loop(design, spec.actuator.tau_s, spec.controller.k_stick_deg)
+    key = (design.key, spec.actuator.key(), float(spec.controller.k_stick_deg))
+    return _SERVO_LOOPS.get(
+        key, partial(_servo_loop, design, spec.actuator.tau_s, spec.controller.k_stick_deg)
+    )
+
+
+def _servo_loop(design: LinearDesign, tau_s: float, k_stick_deg: float) -> ServoLoop:
     model, servo = design.model, design.servo
-    tau = float(spec.actuator.tau_s)
+    tau = float(tau_s)
     a = np.zeros((6, 6))
     a[:4, :4] = model.A
     a[:4, 4] = model.B
@@ -224,20 +279,23 @@ def _servo_matrices(
     w_row[:4] = -servo.K_x / tau
     w_row[4] = -1.0 / tau
     w_row[5] = -servo.K_z / tau
-    return a, b, w_row, float(np.radians(spec.controller.k_stick_deg))
+    k_stick = float(np.radians(k_stick_deg))
+    a_cl = a + np.outer(b[:, 0], w_row)  # the actuator moves at the rate it asks for
+    b_p = b[:, 1:] * -k_stick  # r = -k_stick p
+    c = np.zeros((1, 6))
+    c[0, 3] = 1.0
+    theta = StateSpace(a_cl, b_p, c, np.zeros((1, 1)))
+    for m in (a, b, w_row, theta.A, theta.B, theta.C, theta.D):
+        frozen_array(m)
+    return ServoLoop(a, b, w_row, k_stick, theta)
 
 
 def theta_per_pilot_cmd(spec: Any, design: LinearDesign | None = None) -> StateSpace:
     """``θ/p`` of the run's augmented aircraft (LQR servo, linear actuator, k_stick),
     pilot out of the loop: rad of attitude per unit pilot command (negative DC gain:
-    positive p asks for nose-down)."""
+    positive p asks for nose-down). The object ``servo_loop`` shares."""
     design = design if design is not None else linear_design(spec)
-    a, b, w_row, k_stick = _servo_matrices(spec, design)
-    a_cl = a + np.outer(b[:, 0], w_row)  # the actuator moves at the rate it asks for
-    b_p = b[:, 1:] * -k_stick  # r = -k_stick p
-    c = np.zeros((1, 6))
-    c[0, 3] = 1.0
-    return StateSpace(a_cl, b_p, c, np.zeros((1, 1)))
+    return servo_loop(spec, design).theta_per_cmd
 
 
 def vehicle_loop(
@@ -258,23 +316,23 @@ def vehicle_loop(
     data = aircraft_data(spec.aircraft.model)
     u0_m_s = float(data["flight_condition"]["u0_m_s"])
     if airframe is not None:
-        design = replace(design, model=airframe[0])
+        design = replace(design, model=airframe[0], key=None)
         u0_m_s = airframe[1]
     hq = data["handling_qualities"]
     override = spec.criteria or CriteriaConfig()
     num, den = spec.pilot.coefficients().transfer_function()
-    a, b, w_row, k_stick = _servo_matrices(spec, design)
+    loop = servo_loop(spec, design)
     holds = [abs(theta_deg) for _, theta_deg in spec.task.holds] or [1.0]
     return VehicleLoop(
-        theta_per_cmd=theta_per_pilot_cmd(spec, design),
+        theta_per_cmd=loop.theta_per_cmd,
         pilot_num=tuple(float(c) for c in num),
         pilot_den=tuple(float(c) for c in den),
         delay_s=float(spec.pilot.delay_s),
-        servo_a=a,
-        servo_b=b,
-        rate_row=w_row,
+        servo_a=loop.a,
+        servo_b=loop.b,
+        rate_row=loop.rate_row,
         theta_index=3,
-        k_stick_rad=k_stick,
+        k_stick_rad=loop.k_stick_rad,
         rate_limit_rad_s=float(np.radians(spec.actuator.rate_limit_deg_s)),
         command_amplitude_rad=float(np.radians(max(holds))),
         response_type=override.response_type or spec.controller.response_type,
