@@ -92,11 +92,12 @@ def discretise(model: PilotModel, gain: float, delay_s: float, dt_s: float) -> D
 
 
 @njit(cache=True)
-def _pilot_step(k, A, B, C, D, delay, x, fifo, theta_cmd, theta, y):
-    n, m = x.shape
+def _pilot_step(k, A, B, C, D, order, delay, x, fifo, theta_cmd, theta, y):
+    n = x.shape[0]
     length = fifo.shape[1]
-    tmp = np.empty(m)
+    tmp = np.empty(x.shape[1])
     for j in range(n):
+        m = order[j]  # the member's own filter order: the rest of its rows are padding
         e = theta_cmd[j] - theta[j]
         v = D[j] * e
         for i in range(m):
@@ -123,8 +124,9 @@ class PilotState:
 class PilotBlock(Block):
     """Vectorised pilot: error, rational filter, delay FIFO, clip to ±1.
 
-    All members must share one filter order (same model); gains, coefficients and delays
-    may differ.
+    Members may differ in everything: model (filter order), gain, coefficients, delay. A
+    member's filter is stored in the first rows of arrays sized for the largest order and
+    steps over its own order only, so it computes what it would alone.
     """
 
     inputs = ("theta_cmd_rad", "theta_rad")
@@ -137,9 +139,13 @@ class PilotBlock(Block):
         if len(steps) != 1:
             raise ValueError(f"pilots discretised at different steps: {sorted(steps)}")
         self.dt_s = steps.pop()
-        self.A = np.stack([p.A for p in pilots])
-        self.B = np.stack([p.B for p in pilots])
-        self.C = np.stack([p.C for p in pilots])
+        self.order = np.array([p.A.shape[0] for p in pilots], dtype=np.int64)
+        size = int(self.order.max())
+        self.A = np.zeros((self.n, size, size))
+        self.B = np.zeros((self.n, size))
+        self.C = np.zeros((self.n, size))
+        for j, (p, m) in enumerate(zip(pilots, self.order, strict=True)):
+            self.A[j, :m, :m], self.B[j, :m], self.C[j, :m] = p.A, p.B, p.C
         self.D = np.array([p.D for p in pilots])
         self.delay = np.array([p.delay for p in pilots], dtype=np.int64)
 
@@ -150,6 +156,5 @@ class PilotBlock(Block):
         )
 
     def step(self, k: int, state: PilotState, u: Inputs, y: np.ndarray) -> None:
-        _pilot_step(
-            k, self.A, self.B, self.C, self.D, self.delay, state.x, state.fifo, u[0], u[1], y
-        )
+        _pilot_step(k, self.A, self.B, self.C, self.D, self.order, self.delay, state.x,
+                    state.fifo, u[0], u[1], y)  # fmt: skip

@@ -83,6 +83,7 @@ class _Source(Block):
 
     def __init__(self, values: np.ndarray) -> None:
         self.values = values
+        self.n = 1 if values.ndim == 1 else values.shape[1]
 
     def reset(self, rngs):
         return None
@@ -123,3 +124,16 @@ def test_a_pilot_model_from_a_campaign_plugin_flies_without_editing_the_harness(
     error = record.signal("theta_cmd_rad") - record.signal("theta_rad")
     expected = np.clip(-3.0 * np.r_[np.zeros(36), error[:-36]], -1.0, 1.0)
     np.testing.assert_allclose(record.signal("pilot_cmd"), expected, atol=1e-12)
+
+
+def test_pilots_of_different_models_share_a_block_and_each_responds_as_alone():
+    """A batch may hold pilots of different filter orders (tustin 1, precision 4): each
+    member steps over its own order only, so it gives exactly what it gives alone."""
+    models = (("precision", 3.0), ("tustin", 2.0), ("crossover", 6.0))
+    pilots = [discretise(pilot_model(name)(), gain, 0.3, DT) for name, gain in models]
+    error = np.sin(np.arange(400) * 0.05)
+    record = Simulation([_Source(np.tile(error[:, None], 3)), PilotBlock(pilots)], DT).run(400)
+    together = record.data[:, record.signals.index("pilot_cmd"), :]
+    for j, pilot in enumerate(pilots):
+        np.testing.assert_array_equal(together[:, j], _respond(PilotBlock([pilot]), error))
+    assert len({p.A.shape[0] for p in pilots}) == 2  # the orders do differ

@@ -7,7 +7,7 @@ import pytest
 
 from harness.campaign.onset_config import OnsetConfig
 from harness.campaign.spec import RunSpec
-from harness.execution.onset import find_onset
+from harness.execution.onset import find_onset, find_onsets
 from harness.execution.runner import fly, fly_batch
 
 SHORT = {"duration_s": 20.0}
@@ -130,3 +130,18 @@ def test_a_resumed_campaign_reuses_the_onset_gains_it_stored():
     stored = {key: OnsetResult(3.0, 3.21, 0.0, 1.0, 16)}
     again, _ = resolve_onsets([base], [base], config, stored)
     assert again[0].pilot.gain == pytest.approx(2.0 * 3.21)
+
+
+def test_onset_searches_in_lockstep_find_what_each_finds_alone():
+    """The searches of three pilot models fly each round as one batch (``find_onsets``):
+    brackets, levels and runs are those of each search flown on its own."""
+    config = OnsetConfig(rel_tol=0.05, points=4)
+    refs = [spec(pilot={"model": m, "gain": 1.0}) for m in ("tustin", "precision", "crossover")]
+    told: list[list[tuple]] = [[], [], []]
+    together = find_onsets(refs, config, [lambda lo, hi, i=i: told[i].append((lo, hi))
+                                          for i in range(3)])  # fmt: skip
+    for ref, found, seen in zip(refs, together, told, strict=True):
+        alone: list[tuple] = []
+        assert found == find_onset(ref, config, lambda lo, hi, a=alone: a.append((lo, hi)))
+        assert seen == alone
+    assert all(r.upper is not None for r in together)

@@ -1,7 +1,8 @@
 """Which runs share a batch, and how a batch is built: the plant kind's own builder.
 
-Runs whose specs share a *structure* (plant section, pilot model, controller kind, step,
-length) are built as one batch: every block holds one member per run. The builder, its
+Runs whose specs share a *structure* (plant section, controller kind, step, length) are
+built as one batch: every block holds one member per run (pilots of different models
+too: ``PilotBlock``). The builder, its
 batching rule and its extra columns are the plant's declaration
 (``harness.plants.registry``); nothing here names a plant.
 """
@@ -20,8 +21,7 @@ from pilots.stick import COMMAND_SIGNAL, RecordedStick
 def structure_key(spec: RunSpec) -> tuple:
     """Runs with equal keys can be simulated as members of one batch."""
     return (
-        spec.plant.model_dump_json(),
-        spec.pilot.model,
+        spec.plant.key(),
         spec.controller.kind,
         getattr(spec.controller, "track", None),
         spec.dt_s,

@@ -20,13 +20,14 @@ from typing import Any, Protocol
 import pandas as pd
 
 from harness.campaign.keys import Campaign
+from harness.campaign.onset_config import OnsetConfig
 from harness.campaign.spec import RunSpec
 from harness.core.errors import UserError
 from harness.execution.dask_pool import DaskPool
 from harness.execution.onset import (
     ONSET_TABLE,
     OnsetResult,
-    find_onset,
+    find_onsets,
     known_onsets,
     onset_table,
     references,
@@ -92,9 +93,9 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
     """Fly every run not yet in the store and return the results table.
 
     Local workers (or the Dask cluster) start once, when there is something to fly: they
-    search the onset gains the store does not know yet (one search per worker at a
-    time), then fly the runs; each task's runs are committed to the store in one
-    transaction as it returns.
+    search the onset gains the store does not know yet (``search_on``: the searches
+    shared out between the workers, each worker's in lockstep), then fly the runs; each
+    task's runs are committed to the store in one transaction as it returns.
     """
     runs = campaign.runs
     if options.workers < 0:
@@ -122,8 +123,7 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             # a resumed campaign does not search again
             known = known_onsets(store.meta("onsets", ONSET_TABLE))
             searches = needed_searches(campaign, known)
-            jobs = [(ref, campaign.keys.onset) for ref in searches.values()]
-            known |= dict(zip(searches, pool.map(find_onset, jobs), strict=True))
+            known |= search_on(pool, searches, campaign.keys.onset, workers)
             runs, onsets = resolve_onsets(runs, campaign.bases, campaign.keys.onset, known)
             if searches:
                 store.set_meta("onsets", onset_table(onsets))
@@ -154,6 +154,21 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
         return named_as_now(store.frame(current=True), runs, ids)
     finally:
         store.close()
+
+
+def search_on(
+    pool: _Pool | DaskPool, searches: dict[str, RunSpec], config: OnsetConfig, workers: int
+) -> dict[str, OnsetResult]:
+    """The onset of every search (reference run by key) on ``pool``: the searches dealt
+    round-robin into one group per worker, each group flown in lockstep in one worker
+    (``find_onsets``: a round of a group is one batch, whatever its number of searches)."""
+    keys = list(searches)
+    groups = [keys[g :: max(1, workers)] for g in range(min(len(keys), max(1, workers)))]
+    jobs = [([searches[k] for k in group], config) for group in groups]
+    found: dict[str, OnsetResult] = {}
+    for group, results in zip(groups, pool.map(find_onsets, jobs), strict=True):
+        found |= dict(zip(group, results, strict=True))
+    return {key: found[key] for key in keys}
 
 
 def needed_searches(campaign: Campaign, known: dict[str, OnsetResult]) -> dict[str, RunSpec]:

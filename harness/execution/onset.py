@@ -2,13 +2,14 @@
 
 The paper tuned each pilot's gain to PIO onset by hand; here a log-spaced scan
 brackets it and repeated k-section refines the bracket. Every scan is one batch of
-runs, so a search costs a handful of batched simulations.
+runs, so a search costs a handful of batched simulations; searches fly in lockstep
+(``find_onsets``), so several cost about what one does.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass
 from typing import Any
 
@@ -63,11 +64,51 @@ def find_onset(
     ``progress(lower, upper)`` is told the bracket after the scan and after each
     refinement (``None`` for an end not found).
     """
+    return find_onsets([spec], config, [progress])[0]
+
+
+Tell = Callable[[float | None, float | None], None]
+
+
+def find_onsets(
+    specs: list[RunSpec],
+    config: OnsetConfig | None = None,
+    progress: list[Tell | None] | None = None,
+) -> list[OnsetResult]:
+    """``find_onset`` of each of ``specs``, the searches in lockstep: each round flies
+    the gains of every unfinished search as one ``fly_batch`` (runs of other pilot models
+    share its batches), so a round costs about one simulation whatever the number of
+    searches. Each search flies the gains it would alone, so its result is the same.
+
+    ``progress[i]`` is told search i's bracket as ``find_onset``'s ``progress``.
+    """
     config = config or OnsetConfig()
-    tell = progress or (lambda lo, hi: None)
+    tells = progress or [None] * len(specs)
+    searches = [_search(config, tell or _silent) for tell in tells]
+    results: list[OnsetResult | None] = [None] * len(specs)
+    asked = {i: next(search) for i, search in enumerate(searches)}  # the scans
+    while asked:
+        levels = _levels_of([(specs[i], gains) for i, gains in asked.items()])
+        for (i, _), got in zip(list(asked.items()), levels, strict=True):
+            try:
+                asked[i] = searches[i].send(got)
+            except StopIteration as done:
+                results[i] = done.value
+                del asked[i]
+    return [r for r in results if r is not None]
+
+
+def _silent(lower: float | None, upper: float | None) -> None:
+    pass
+
+
+def _search(config: OnsetConfig, tell: Tell) -> Generator[np.ndarray, np.ndarray, OnsetResult]:
+    """One onset search: yields the gains to fly next, is sent their ROVER levels, and
+    returns the bracket (a log-spaced scan, then k-section while the bracket is wider
+    than ``rel_tol``)."""
     tell(None, None)
     gains = np.geomspace(config.gain_min, config.gain_max, config.points * 2)
-    levels = _levels(spec, gains)
+    levels = yield gains
     runs = len(gains)
     above = np.flatnonzero(levels > config.threshold_pct)
     if above.size == 0:
@@ -79,7 +120,7 @@ def find_onset(
     tell(float(lo), float(hi))
     while (hi - lo) / hi > config.rel_tol:
         inner = np.geomspace(lo, hi, config.points + 2)[1:-1]
-        inner_levels = _levels(spec, inner)
+        inner_levels = yield inner
         runs += len(inner)
         exceed = np.flatnonzero(inner_levels > config.threshold_pct)
         j = exceed[0] if exceed.size else len(inner)
@@ -94,20 +135,26 @@ def find_onset(
 LEVEL = frozenset({"pio_level_pct"})  # all a probe needs: its scorers alone run
 
 
-def _levels(spec: RunSpec, gains: np.ndarray) -> np.ndarray:
-    """ROVER level at each gain; a run that left its envelope counts as ``inf``.
+def _levels_of(probes: list[tuple[RunSpec, np.ndarray]]) -> list[np.ndarray]:
+    """ROVER level of each ``(spec, gains)`` at each of its gains, all flown in one
+    ``fly_batch``; a run that left its envelope counts as ``inf``.
 
     A departure counts as PIO (conservative: in these loops it is the oscillation that
     takes the aircraft out). A run that *failed* says nothing about PIO: it is an error.
     """
-    specs = [with_gain(spec, g) for g in gains]
-    rows = [o.row for o in fly_batch(specs, columns=LEVEL)]
-    for gain, row in zip(gains, rows, strict=True):
-        if row["status"] == "failed":
-            raise UserError(
-                f"onset search of {spec.name!r}: the run at gain {gain:.4g} failed: {row['reason']}"
-            )
-    return np.array([r["pio_level_pct"] if r["status"] == "ok" else np.inf for r in rows])
+    specs = [with_gain(spec, g) for spec, gains in probes for g in gains]
+    rows = iter([o.row for o in fly_batch(specs, columns=LEVEL)])
+    out = []
+    for spec, gains in probes:
+        levels = []
+        for gain in gains:
+            row = next(rows)
+            if row["status"] == "failed":
+                raise UserError(f"onset search of {spec.name!r}: the run at gain {gain:.4g} "
+                                f"failed: {row['reason']}")  # fmt: skip
+            levels.append(row["pio_level_pct"] if row["status"] == "ok" else np.inf)
+        out.append(np.array(levels))
+    return out
 
 
 def onset_key(reference: RunSpec) -> str:
@@ -129,8 +176,9 @@ def search_onsets(
 ) -> dict[str, tuple[RunSpec, OnsetResult]]:
     """The onset of each distinct scenario in ``bases``, by ``search_key``.
 
-    Each scenario is searched once, unless ``known`` (from a resumed store) has it.
-    ``progress`` is told each search's bracket as it narrows (``OnsetProgress``). A
+    Each scenario is searched once, unless ``known`` (from a resumed store) has it; the
+    searches fly in lockstep (``find_onsets``). ``progress`` is told each search's
+    bracket as it narrows (``OnsetProgress``). A
     scenario whose plant has no ROVER score has no onset: a ``UserError``.
     """
     known = known or {}
@@ -144,19 +192,19 @@ def search_onsets(
     for reference, key in references(bases, config):
         todo.setdefault(key, reference)
     searches = [key for key in todo if key not in known]
-    found: dict[str, tuple[RunSpec, OnsetResult]] = {}
-    for key, reference in todo.items():
-        if key in known:
-            found[key] = (reference, known[key])
-            continue
-        number = searches.index(key) + 1
 
-        def tell(lo: float | None, hi: float | None, n: int = number, ref: RunSpec = reference):
+    def teller(n: int, ref: RunSpec) -> Tell:
+        def tell(lo: float | None, hi: float | None) -> None:
             if progress is not None:
                 progress(n, len(searches), ref.name, lo, hi)
 
-        found[key] = (reference, find_onset(reference, config, tell))
-    return found
+        return tell
+
+    tells: list[Tell | None] = [teller(n, todo[k]) for n, k in enumerate(searches, 1)]
+    results = dict(zip(searches, find_onsets([todo[k] for k in searches], config, tells),
+                       strict=True))  # fmt: skip
+    return {key: (reference, known[key] if key in known else results[key])
+            for key, reference in todo.items()}  # fmt: skip
 
 
 def k_crit_of(run: RunSpec) -> float | None:
