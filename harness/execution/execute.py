@@ -35,7 +35,7 @@ from harness.execution.onset import (
 )
 from harness.execution.runner import MAX_BATCH, Outcome, batches, fly_batches
 from harness.execution.store import ResultsStore
-from harness.execution.workers import Workers, one_blas_thread
+from harness.execution.workers import Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
 
 
@@ -203,7 +203,7 @@ class _Pool:
         """``fn(*item)`` for every item, in the order of ``items``."""
         workers = self._local(len(items))
         if workers is None:
-            with one_blas_thread():
+            with blas_on_one_thread():  # also a BLAS first loaded inside
                 return [fn(*item) for item in items]
         tagged = [(fn, i, item) for i, item in enumerate(items)]
         got = dict(workers.unordered(_tagged, tagged))
@@ -213,7 +213,7 @@ class _Pool:
         """``fn(*item)`` for every item, as they finish."""
         workers = self._local(len(items))
         if workers is None:
-            with one_blas_thread():
+            with blas_on_one_thread():  # also a BLAS first loaded inside
                 for item in items:
                     yield fn(*item)
         else:
