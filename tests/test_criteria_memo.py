@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 
 from harness.campaign.campaign_file import load_campaign
+from harness.core import memo as _memo
 from harness.core.statespace import StateSpace, tf2ss
 from harness.execution.build import build
 from harness.execution.onset import with_gain
 from harness.scoring.columns import CRITERIA_COLUMNS, names
-from harness.scoring.criteria import _memo, pilot_vehicle, rate_loop
+from harness.scoring.criteria import pilot_vehicle, rate_loop
 from harness.scoring.criteria._system import as_rational
 from harness.scoring.criteria.loop import open_loop
 
@@ -25,7 +26,7 @@ COLUMNS = names(CRITERIA_COLUMNS)
 def _forget() -> None:
     """Empty every criteria memo: the next batch computes everything anew."""
     for memo in (pilot_vehicle._CONTROLLED, pilot_vehicle._ATTITUDE, rate_loop._SERVOS):
-        memo._entries.clear()
+        memo.clear()
 
 
 @pytest.fixture(scope="module")
@@ -98,10 +99,11 @@ def test_the_memo_keeps_the_most_recently_used_entries() -> None:
     memo: _memo.Memo[int] = _memo.Memo(2)
     memo.put("a", 1)
     memo.put("b", 2)
-    assert memo.get("a") == 1  # "a" is now the most recent
+    assert memo.find("a") == 1  # "a" is now the most recent
     memo.put("c", 3)
-    assert (memo.get("b"), memo.get("a"), memo.get("c"), len(memo)) == (None, 1, 3, 2)
-    assert memo.get_or_make("a", lambda: 99) == 1
+    assert (memo.find("b"), memo.find("a"), memo.find("c"), len(memo)) == (None, 1, 3, 2)
+    assert memo.get("a", lambda: 99) == 1
+    assert memo.get("d", lambda: 4) == 4 and memo.find("c") is None
 
 
 def test_arrays_key_tells_values_and_shapes_apart() -> None:

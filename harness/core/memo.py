@@ -35,12 +35,22 @@ class Memo(Generic[V]):
 
     def get(self, key: Hashable, make: Callable[[], V]) -> V:
         """The value kept under ``key``, else ``make()`` (kept under ``key``)."""
+        found = self.find(key)
+        return found if found is not None else self.put(key, make())
+
+    def find(self, key: Hashable) -> V | None:
+        """The value kept under ``key`` (now the most recently used), or None."""
         values = self._values
-        if key in values:
-            values.move_to_end(key)
-            return values[key]
-        value = make()
+        if key not in values:
+            return None
+        values.move_to_end(key)
+        return values[key]
+
+    def put(self, key: Hashable, value: V) -> V:
+        """Keep ``value`` under ``key`` (made elsewhere, e.g. many at once); returns it."""
+        values = self._values
         values[key] = value
+        values.move_to_end(key)
         if len(values) > self.size:
             values.popitem(last=False)
         return value
@@ -58,3 +68,8 @@ def frozen_array(a: np.ndarray) -> np.ndarray:
     not be changed by one of its users behind the others' backs."""
     a.flags.writeable = False
     return a
+
+
+def arrays_key(*arrays: np.ndarray) -> tuple:
+    """A hashable key equal for arrays of equal shapes and float64 values."""
+    return tuple((a.shape, np.ascontiguousarray(a, dtype=float).tobytes()) for a in arrays)

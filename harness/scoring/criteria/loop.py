@@ -32,8 +32,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from harness.core.memo import Memo, arrays_key
 from harness.core.statespace import StateSpace, series, tf2ss
-from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, gain_crossings, phase_crossings_every
 from harness.scoring.criteria._system import (
     FlatResult,
@@ -97,7 +97,7 @@ def open_loop(
     if pilot_sense not in (-1.0, 1.0):
         raise ValueError(f"pilot_sense must be +1 or -1, got {pilot_sense!r}")
     num, den = np.asarray(pilot_num, float), np.asarray(pilot_den, float)
-    pilot, pilot_ss = _PILOTS.get_or_make(arrays_key(num, den, np.array(pilot_sense)),
+    pilot, pilot_ss = _PILOTS.get(arrays_key(num, den, np.array(pilot_sense)),
                                           lambda: _signed_pilot(num, den, pilot_sense))  # fmt: skip
     product = (np.convolve(pilot.num, yc.num), np.convolve(pilot.den, yc.den))
     loop = as_rational(product, "pilot * controlled_element")

@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq
 
+from harness.core.memo import Memo, arrays_key
 from harness.core.statespace import StateSpace, pade
-from harness.scoring.criteria._memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Rational, Response, as_rational, refine
 from harness.scoring.criteria.bandwidth import bandwidth_of
@@ -282,7 +282,7 @@ _ATTITUDE: Memo[dict[str, float | str]] = Memo(4096)
 def controlled_element(vehicle: VehicleLoop) -> Rational:
     """``θ/p`` as a validated system, one object per aircraft (``aircraft_key``): the
     loops of every pilot that flies it share its values on their grid."""
-    return _CONTROLLED.get_or_make(
+    return _CONTROLLED.get(
         vehicle.aircraft_key, lambda: as_rational(vehicle.theta_per_cmd, "controlled_element")
     )
 
@@ -401,13 +401,13 @@ def loop_columns_batch(
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
     cycles = batch_clip_cycles(vehicles, gains_of, analyses)
-    responses = batch_attitudes([v for v in vehicles if _ATTITUDE.get(attitude_key(v)) is None])
+    responses = batch_attitudes([v for v in vehicles if _ATTITUDE.find(attitude_key(v)) is None])
     for members, onset, analysis, cycle in zip(groups.values(), onsets, analyses, cycles,
                                                strict=True):  # fmt: skip
         vehicle = loops[members[0]].vehicle
         try:
             key = attitude_key(vehicle)
-            attitude = _ATTITUDE.get(key)
+            attitude = _ATTITUDE.find(key)
             if attitude is None:
                 attitude = _ATTITUDE.put(key, attitude_columns(vehicle, responses.get(key)))
             gains = [loops[i].gain for i in members]

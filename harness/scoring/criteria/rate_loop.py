@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from harness.scoring.criteria._memo import Memo, arrays_key
+from harness.core.memo import Memo, arrays_key
 from harness.scoring.criteria._resolvent import Resolvent, hessenberg_solve
 from harness.scoring.criteria._system import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
@@ -58,7 +58,7 @@ _SERVOS: Memo[ServoParts] = Memo(512)  # ~100 kB each on the OLOP grid
 
 def servo_parts(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> ServoParts:
     """The ``ServoParts`` of ``(a, b, c)``, one object per distinct aircraft (by value)."""
-    return _SERVOS.get_or_make(arrays_key(a, b, c), lambda: ServoParts(a, b, c))
+    return _SERVOS.get(arrays_key(a, b, c), lambda: ServoParts(a, b, c))
 
 
 class RateLoopResponse:
