@@ -25,6 +25,7 @@ import pandas as pd
 from bench_line import bench_line
 
 from harness.campaign.campaign_file import load_campaign
+from harness.core.memo import forget_all
 from harness.execution.build import build
 from harness.execution.onset import resolve_onsets
 from harness.execution.runner import batches
@@ -95,12 +96,14 @@ def measure(store: bool) -> None:
     columns = names(CRITERIA_COLUMNS)
     runs, index, loops = loops_of("paper_stage1")
     loop_columns(loops[0][0])  # imports and first-call costs out of the timing
+    forget_all()  # ...but no aircraft's results kept
     start = time.perf_counter()
     rows = [row for group in loops for row in loop_columns_batch(group, columns)]
     total_s = time.perf_counter() - start
     ours_s = total_s / len(runs)
     distinct = sum(len({id(lp.vehicle) for lp in group}) for group in loops)
     sample = runs[:: max(1, len(runs) // 60)][:60]
+    forget_all()
     start = time.perf_counter()
     for spec in sample:
         loop_columns(pilot_vehicle_loop(spec))

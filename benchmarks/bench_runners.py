@@ -54,9 +54,11 @@ def as_typed(out: Path, *runner: str) -> float:
 def in_process(out: Path, workers: int) -> float:
     """Seconds of ``run_campaign`` on ``workers`` local workers in this process (warm)."""
     from harness.campaign.campaign_file import load_campaign
+    from harness.core.memo import forget_all
     from harness.execution.execute import Options, run_campaign
 
     campaign = load_campaign(CAMPAIGN)
+    forget_all()  # as in a fresh process: designs and criteria are computed again
     start = time.perf_counter()
     run_campaign(campaign, Options(out, workers=workers))
     return time.perf_counter() - start
@@ -66,15 +68,18 @@ def engine_per_run_s() -> tuple[float, float]:
     """Seconds per run of the batch engine (every resolved run, batch after batch into
     one record buffer, every column scored) and of the one-run loop (a sample)."""
     from harness.campaign.campaign_file import load_campaign
+    from harness.core.memo import forget_all
     from harness.execution.onset import resolve_onsets
     from harness.execution.runner import fly_batches
 
     campaign = load_campaign(CAMPAIGN)
     runs, _ = resolve_onsets(campaign.runs, campaign.bases, campaign.keys.onset)
     sample = runs[:: max(1, len(runs) // ONE_RUN_SAMPLE)][:ONE_RUN_SAMPLE]
+    forget_all()
     start = time.perf_counter()
     flown = [o for batch in fly_batches(runs, reuse_records=True) for _, o in batch]
     batch_s = (time.perf_counter() - start) / len(runs)
+    forget_all()  # the one-run loop computes its designs and criteria too
     start = time.perf_counter()
     one = [o for batch in fly_batches(sample, 1, reuse_records=True) for _, o in batch]
     one_s = (time.perf_counter() - start) / len(sample)

@@ -24,9 +24,9 @@ COLUMNS = names(CRITERIA_COLUMNS)
 
 
 def _forget() -> None:
-    """Empty every criteria memo: the next batch computes everything anew."""
-    for memo in (pilot_vehicle._CONTROLLED, pilot_vehicle._ATTITUDE, rate_loop._SERVOS):
-        memo.clear()
+    """Empty every memo: the next batch computes everything anew."""
+    _memo.forget_all()
+    assert len(pilot_vehicle._ATTITUDE) == len(rate_loop._SERVOS) == 0
 
 
 @pytest.fixture(scope="module")

@@ -9,9 +9,10 @@ memory stays bounded however long the process lives.
 
 from __future__ import annotations
 
+import weakref
 from collections import OrderedDict
 from collections.abc import Callable, Hashable
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import numpy as np
 
@@ -32,6 +33,7 @@ class Memo(Generic[V]):
             raise ValueError(f"a memo keeps at least one entry, got size {size}")
         self.size = size
         self._values: OrderedDict[Hashable, V] = OrderedDict()
+        _ALL.add(self)
 
     def get(self, key: Hashable, make: Callable[[], V]) -> V:
         """The value kept under ``key``, else ``make()`` (kept under ``key``)."""
@@ -61,6 +63,16 @@ class Memo(Generic[V]):
     def clear(self) -> None:
         """Forget every entry."""
         self._values.clear()
+
+
+_ALL: weakref.WeakSet[Memo[Any]] = weakref.WeakSet()
+
+
+def forget_all() -> None:
+    """Empty every memo of the process: what follows computes everything anew, as a
+    fresh process would (benchmarks that repeat a campaign in one process, tests)."""
+    for memo in list(_ALL):
+        memo.clear()
 
 
 def frozen_array(a: np.ndarray) -> np.ndarray:
