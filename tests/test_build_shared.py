@@ -66,3 +66,29 @@ def test_the_memo_keeps_the_most_recently_used_and_is_bounded():
     assert len(memo) == 2 and made == ["a", "b", "c"]
     assert memo.get("b", lambda: make("b")) == 4  # made again
     assert memo.get("c", lambda: make("c")) == 3
+
+
+def test_runs_of_one_aircraft_are_cut_into_tasks_and_batches_together():
+    """``loop_mates_together``: all pilots of an aircraft next to each other, and among
+    them the runs of one loop (gains only differ); aircraft and loops in order of first
+    appearance, whatever order the campaign lists them in."""
+    from harness.execution.runner import loop_mates_together
+
+    cmq = [{"aircraft": {"derivatives": {"Cmq": c}}} for c in (-15.0, -20.0)]
+    runs = [
+        spec(pilot={"model": model, "gain": gain}, **aircraft)
+        for gain in (1.0, 2.0)
+        for model in ("tustin", "precision")
+        for aircraft in cmq
+    ]  # gain-major, as a campaign's onset and severe scenarios come
+    order = loop_mates_together(runs, list(range(len(runs))))
+    keys = [
+        (r.aircraft.derivatives["Cmq"], r.pilot.model, r.pilot.gain)
+        for r in (runs[i] for i in order)
+    ]
+    assert keys == [
+        (-15.0, "tustin", 1.0), (-15.0, "tustin", 2.0),
+        (-15.0, "precision", 1.0), (-15.0, "precision", 2.0),
+        (-20.0, "tustin", 1.0), (-20.0, "tustin", 2.0),
+        (-20.0, "precision", 1.0), (-20.0, "precision", 2.0),
+    ]  # fmt: skip

@@ -105,22 +105,26 @@ def batches(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> Iterator[list[i
 
 # What runs of one linear loop may differ in: the loop-dependent criteria are computed
 # once per loop in a batch, so a campaign's onset and severe runs of an aircraft should
-# share one.
+# share one; and what the runs of one aircraft may differ in (its pilots): what depends
+# on the aircraft alone is computed once for them.
 _NOT_THE_LOOP: Any = {"name": True, "scenario": True, "seed": True,
                       "pilot": {"gain", "gain_onset_factor", "gain_kcrit_factor"}}  # fmt: skip
+_NOT_THE_AIRCRAFT: Any = {"name": True, "scenario": True, "seed": True, "pilot": True}
 
 
 def loop_mates_together(specs: list[RunSpec], members: list[int]) -> list[int]:
-    """``members`` reordered so that runs that differ only in name, seed and pilot gain
-    are adjacent (in order of first appearance): cut into batches or tasks, they still
-    share one batch, so their linear loop is analysed once. A run's results do not
-    depend on its batch-mates."""
+    """``members`` reordered so that runs of one aircraft are adjacent, and among them
+    runs that differ only in name, seed and pilot gain (in order of first appearance):
+    cut into batches or tasks, they still share one batch, so their linear loop is
+    analysed once and their aircraft's criteria are computed once. A run's results do
+    not depend on its batch-mates."""
     if len(members) <= 1:
         return members
-    mates: dict[str, list[int]] = {}
+    aircraft: dict[str, dict[str, list[int]]] = {}
     for i in members:
-        mates.setdefault(specs[i].model_dump_json(exclude=_NOT_THE_LOOP), []).append(i)
-    return [i for group in mates.values() for i in group]
+        family = aircraft.setdefault(specs[i].model_dump_json(exclude=_NOT_THE_AIRCRAFT), {})
+        family.setdefault(specs[i].model_dump_json(exclude=_NOT_THE_LOOP), []).append(i)
+    return [i for family in aircraft.values() for mates in family.values() for i in mates]
 
 
 def _fly_group(
