@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from harness.scoring.columns import ACTUATION_COLUMNS, names
 
@@ -67,6 +68,84 @@ def actuation_columns(
         "elevator_saturated_pct": 100.0 * float(np.mean(at_hi | at_lo)),
         "elevator_rate_limited_pct": 100.0 * float(rate_limited.mean()) if step.size else 0.0,
     }
+
+
+def actuation_batch(
+    data: np.ndarray,
+    rows: tuple[int, int],
+    n_valid: np.ndarray,
+    limits: list[ActuatorLimits | None],
+    dt_s: float,
+) -> list[dict[str, float]]:
+    """``actuation_columns`` of every member of a batch in one pass (the same numbers).
+
+    Parameters
+    ----------
+    data : ndarray, shape (n_ticks, n_signals, n)
+        A run record's data (bus units: rad).
+    rows : (command, position)
+        Signal rows of the elevator command and surface position (rad).
+    n_valid : ndarray of int, shape (n,)
+        Ticks recorded per member.
+    limits : list of ActuatorLimits or None
+        Each member's limits; None: no elevator (``no_actuation``).
+    dt_s : float
+        Base step (s).
+    """
+    n = data.shape[2]
+    par = np.full((3, n), np.nan)  # hi and lo less the tolerance, the rate limit's step
+    for j, lim in enumerate(limits):
+        if lim is not None:
+            par[:, j] = (lim.hi_rad - ON_LIMIT_RAD, lim.lo_rad + ON_LIMIT_RAD,
+                         lim.rate_rad_s * dt_s * (1.0 - 1e-9))  # fmt: skip
+    nv = np.asarray(n_valid, dtype=np.int64)
+    extremes = np.empty((2, n))
+    counts = np.zeros((2, n), dtype=np.int64)
+    _actuation(data, rows[0], rows[1], nv, par, extremes, counts)
+    out = []
+    for lim, ticks, lo, hi, on_limit, at_rate in zip(
+        limits, nv.tolist(), *extremes.tolist(), *counts.tolist(), strict=True
+    ):
+        if lim is None or ticks == 0:
+            out.append(no_actuation())
+            continue
+        out.append({
+            "elevator_min_deg": math.degrees(lo),
+            "elevator_max_deg": math.degrees(hi),
+            "elevator_saturated_pct": 100.0 * (on_limit / ticks),
+            "elevator_rate_limited_pct": 100.0 * (at_rate / (ticks - 1)) if ticks > 1 else 0.0,
+        })  # fmt: skip
+    return out
+
+
+@njit(cache=True)
+def _actuation(data, cmd_row, pos_row, n_valid, par, extremes, counts):
+    """Per member over its valid ticks: smallest and largest position (NaN if one is
+    NaN) -> ``extremes``, ticks on a limit with the command beyond it and steps at the
+    rate limit -> ``counts`` (``par``: hi - tol, lo + tol, the rate limit's step). Ticks
+    outer: members are contiguous in ``data``."""
+    n_ticks, _, n = data.shape
+    extremes[0, :] = np.inf
+    extremes[1, :] = -np.inf
+    nan = np.zeros(n, dtype=np.bool_)
+    for k in range(n_ticks):
+        for j in range(n):
+            if k >= n_valid[j]:
+                continue
+            pos = data[k, pos_row, j]
+            cmd = data[k, cmd_row, j]
+            if math.isnan(pos):
+                nan[j] = True
+            extremes[0, j] = min(extremes[0, j], pos)
+            extremes[1, j] = max(extremes[1, j], pos)
+            hi, lo = par[0, j], par[1, j]
+            if (pos >= hi and cmd >= hi) or (pos <= lo and cmd <= lo):
+                counts[0, j] += 1
+            if k > 0 and abs(pos - data[k - 1, pos_row, j]) >= par[2, j]:
+                counts[1, j] += 1
+    for j in range(n):
+        if nan[j]:
+            extremes[:, j] = np.nan
 
 
 def no_actuation() -> dict[str, float]:

@@ -7,8 +7,9 @@ the run is. The functions here give measures that do not:
 - ``envelope_growth``: the growth rate of the pitch-rate oscillation's envelope (1/s),
   its frequency, and its limit-cycle amplitude and frequency when it has settled.
 
-Pure: numpy and scipy only, no harness imports, no printing. Time of sample ``k`` is
-``t = k * dt_s`` as in ``harness.core``. See ``docs/oscillation.md`` for the definitions.
+Pure: numpy, scipy and the numba kernels of ``oscillation_kernel`` (every member of a
+batch at once), no printing. Time of sample ``k`` is ``t = k * dt_s`` as in
+``harness.core``. See ``docs/oscillation.md`` for the definitions.
 """
 
 from __future__ import annotations
@@ -29,9 +30,6 @@ __all__ = [
     "flag_times",
     "summaries_as_arrays",
 ]
-
-_MAD_TO_STD = 1.4826  # std of a Gaussian / its median absolute deviation
-_D2_NOISE_GAIN = math.sqrt(6.0)  # std of a second difference of white noise / noise std
 
 
 def flag_times(
@@ -132,106 +130,19 @@ def _empty(valid_s: float) -> OscillationSummary:
     return OscillationSummary(nan, nan, nan, nan, nan, 0, False, valid_s)
 
 
-def _noise_std(x: np.ndarray) -> np.ndarray:
-    """Robust white-noise level of each column of ``x`` (units of ``x``).
-
-    From the median absolute second difference, on every third one (speed); a smooth
-    signal's second differences are tiny at the harness's sample rates, a step's few.
-    """
-    if x.shape[0] < 5:
-        return np.zeros(x.shape[1:])
-    d2 = x[2::3] - 2.0 * x[1:-1:3] + x[:-2:3]
-    return _MAD_TO_STD * np.median(np.abs(d2), axis=0) / _D2_NOISE_GAIN
-
-
 @functools.lru_cache(maxsize=16)
-def _smoother(width: int) -> np.ndarray:
-    """Quadratic Savitzky-Golay smoothing weights over ``width`` samples (odd)."""
+def _smoother(width: int) -> tuple[np.ndarray, int]:
+    """Quadratic Savitzky-Golay smoothing over ``width`` samples (odd) as correlation
+    weights (reversed, as ``scipy.ndimage.convolve1d`` applies them), and their symmetry
+    as ``scipy.ndimage.correlate1d`` tells it (1 symmetric, -1 antisymmetric, 0 neither,
+    within ``DBL_EPSILON``): the arithmetic it would use."""
     from scipy.signal import savgol_coeffs  # loaded when a run is scored
 
-    return savgol_coeffs(width, 2)
-
-
-def _smooth(x: np.ndarray, dt_s: float, smooth_s: float) -> np.ndarray:
-    """Quadratic Savitzky-Golay smoothing of each column over about ``smooth_s`` seconds.
-
-    The first and last half-windows keep their raw values. Nothing is done when the
-    window is under 5 samples or longer than the signal.
-    """
-    width = round(smooth_s / dt_s)
-    width += 1 - width % 2  # odd
-    if not (smooth_s > 0.0 and 5 <= width <= x.shape[0]):
-        return x
-    h = width // 2
-    out = x.copy()
-    from scipy.ndimage import convolve1d
-
-    out[h:-h] = convolve1d(x, _smoother(width), axis=0, mode="nearest")[h:-h]
-    return out
-
-
-def _extrema(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Every local extremum of ``x``: sample index and kind (+1 maximum, -1 minimum).
-
-    They alternate. A plateau counts once, at its middle; the ends are not extrema.
-    """
-    slope = np.sign(np.diff(x))
-    nz = np.flatnonzero(slope)
-    ss = slope[nz]
-    turn = np.flatnonzero(ss[1:] != ss[:-1])
-    idx = (nz[turn] + 1 + nz[turn + 1]) // 2
-    return idx, ss[turn]
-
-
-def _deadband(idx: np.ndarray, kind: np.ndarray, x: np.ndarray, deadband: float) -> np.ndarray:
-    """Indices of the peaks of ``x`` confirmed by a dead-band detector, as ROVER's.
-
-    A running extreme is confirmed when the signal has come back from it by more than
-    ``deadband``; until the signal has left its first sample by that much, no direction
-    is decided. Only extrema can start or end a retreat, so walking the (few) extrema of
-    ``x`` gives the detector's peaks.
-    """
-    vals = x[idx].tolist()
-    kinds = kind.tolist()
-    idxs = idx.tolist()
-    out: list[int] = []
-    # the first sample as a pseudo-extreme of the kind opposite to the first extremum
-    cur_i, cur_v, cur_k = -1, float(x[0]), -kinds[0] if kinds else 0
-    for i, v, k in zip(idxs, vals, kinds, strict=True):
-        if k == cur_k:
-            if k * (v - cur_v) > 0.0:
-                cur_i, cur_v = i, v
-        elif cur_k * (cur_v - v) > deadband:
-            if cur_i >= 0:
-                out.append(cur_i)
-            cur_i, cur_v, cur_k = i, v, k
-    if cur_i >= 0 and cur_k * (cur_v - float(x[-1])) > deadband:
-        out.append(cur_i)
-    return np.asarray(out, dtype=np.intp)
-
-
-def _peaks(x: np.ndarray, deadband: float) -> tuple[np.ndarray, np.ndarray]:
-    """Alternating max/min peaks of ``x`` confirmed with a dead band (``_deadband``).
-
-    Each peak is refined by the parabola through it and its two neighbours.
-
-    Returns
-    -------
-    idx : ndarray of float
-        Fractional sample index of each peak.
-    val : ndarray of float
-        Refined peak values.
-    """
-    cand, kind = _extrema(x)
-    idx = _deadband(cand, kind, x, deadband)
-    if idx.size == 0:
-        return np.empty(0), np.empty(0)
-    y0, y1, y2 = x[idx - 1], x[idx], x[idx + 1]  # extrema are never the end samples
-    den = y0 - 2.0 * y1 + y2
-    safe = np.where(den != 0.0, den, 1.0)
-    delta = np.where(den != 0.0, np.clip(0.5 * (y0 - y2) / safe, -0.5, 0.5), 0.0)
-    val = y1 - 0.25 * (y0 - y2) * delta
-    return idx + delta, val
+    w = np.ascontiguousarray(savgol_coeffs(width, 2)[::-1], dtype=np.float64)
+    h, eps = width // 2, np.finfo(float).eps
+    if np.all(np.abs(w[h + 1 :] - w[h - 1 :: -1]) <= eps):
+        return w, 1
+    return w, -1 if np.all(np.abs(w[h + 1 :] + w[h - 1 :: -1]) <= eps) else 0
 
 
 def envelope_growth(
@@ -301,8 +212,8 @@ def envelope_growth(
     Growth window: an oscillation that grows and then saturates (a limit cycle) would
     have its growth rate diluted by the saturated part, more the longer the run. The fit
     therefore ends before the first usable half-cycle whose amplitude reaches
-    ``SATURATION_FRACTION`` (0.9) of the largest, when at least ``min_half_cycles``
-    half-cycles come before it; otherwise (a decaying or immediately saturated
+    ``oscillation_kernel.SATURATION_FRACTION`` (0.9) of the largest, when at least
+    ``min_half_cycles`` half-cycles come before it; otherwise (a decaying or immediately saturated
     oscillation) all usable half-cycles are fitted. The window's first and last mid
     times are reported.
 
@@ -326,10 +237,9 @@ def envelope_growth(
         raise ValueError(f"q_rad_s must be 1-D, got shape {x.shape}")
     bad = ~np.isfinite(x)
     n = int(np.argmax(bad)) if bad.any() else x.size
-    x = x[:n, None]
     if n < 5:
         return _empty(n * dt_s)
-    return _summary(_smooth(x, dt_s, smooth_s)[:, 0], float(_noise_std(x)[0]), dt_s, opts)
+    return _summaries(x[:n, None], np.array([n]), dt_s, opts, [opts.breaks_s])[0]
 
 
 @dataclass(frozen=True)
@@ -346,99 +256,14 @@ class _Options:
     settle_tol: float
 
 
-def _summary(xs: np.ndarray, noise: float, dt_s: float, o: _Options) -> OscillationSummary:
-    """``envelope_growth`` of a finite, smoothed signal with noise level ``noise``."""
-    n = xs.size
-    valid_s = n * dt_s
-    deg = math.pi / 180.0
-    deadband = max(o.deadband_deg_s * deg, o.noise_factor * noise)
-    floor = max(o.min_amplitude_deg_s * deg, 2.5 * o.noise_factor * noise)
-    idx, val = _peaks(xs, deadband)
-    if idx.size < 2:
-        return _empty(valid_s)
-
-    t = idx * dt_s
-    amp = np.abs(np.diff(val))  # half-cycle peak-to-peak (rad/s)
-    half = np.diff(t)  # half-period (s)
-    mid = 0.5 * (t[1:] + t[:-1])
-    big = amp >= floor
-    starts = np.r_[0.0, np.asarray(o.breaks_s, dtype=np.float64)]
-    seg = np.searchsorted(starts, t, side="right") - 1
-    # a half-cycle is used if its two peaks and the next one (the oscillation was not
-    # cut short by the next excitation) are in one segment, after that segment's skip
-    seg_next = np.r_[seg[2:], seg[-1]]
-    same = (seg[1:] == seg[:-1]) & (seg_next == seg[1:])
-    use = big & same & (t[:-1] >= starts[seg[:-1]] + o.skip_s)
-
-    sigma = freq = math.nan
-    use = _growth_window(use, amp, max(o.min_half_cycles, 2))
-    n_used = int(np.count_nonzero(use))
-    if n_used >= 2:
-        freq = math.pi / float(np.median(half[use]))
-    win_start = win_end = math.nan
-    if n_used >= max(o.min_half_cycles, 2):
-        win_start, win_end = float(mid[use][0]), float(mid[use][-1])
-        s = seg[1:][use]
-        tu, yu = mid[use], np.log(amp[use])
-        nz = np.maximum(np.bincount(s), 1)
-        tc = tu - (np.bincount(s, tu) / nz)[s]
-        yc = yu - (np.bincount(s, yu) / nz)[s]
-        sxx = float(tc @ tc)
-        if sxx > 0.0:
-            sigma = float(tc @ yc) / sxx
-
-    last_amp = float(amp[big][-1]) / deg if big.any() else math.nan
-    lc_amp = lc_freq = math.nan
-    settled = False
-    t_end = (n - 1) * dt_s
-    k = max(2 * o.settle_cycles, int(np.count_nonzero(mid >= t_end - o.settle_s)), 1)
-    if amp.size >= k and big[-k:].all():
-        a = amp[-k:]
-        period = 2.0 * float(half[-k:].mean())
-        recent = t[-1] >= t_end - period
-        settled = bool(recent and (a.max() - a.min()) <= o.settle_tol * a.mean())
-        if settled:
-            lc_amp = float(a.mean()) / deg
-            lc_freq = 2.0 * math.pi / period
-    return OscillationSummary(
-        q_growth_rate_1_s=sigma,
-        q_osc_freq_rad_s=freq,
-        limit_cycle_q_amp_deg_s=lc_amp,
-        limit_cycle_freq_rad_s=lc_freq,
-        last_q_amp_deg_s=last_amp,
-        n_half_cycles=n_used,
-        settled=settled,
-        valid_s=valid_s,
-        growth_window_start_s=win_start,
-        growth_window_end_s=win_end,
-    )
-
-
-SATURATION_FRACTION = 0.9  # of the largest half-cycle amplitude: the growth has stopped
-
-
-def _growth_window(use: np.ndarray, amp: np.ndarray, min_points: int) -> np.ndarray:
-    """``use`` cut before the first used half-cycle at ``SATURATION_FRACTION`` of the
-    largest used amplitude, if at least ``min_points`` come before it."""
-    idx = np.flatnonzero(use)
-    if idx.size == 0:
-        return use
-    a = amp[idx]
-    first_sat = int(np.argmax(a >= SATURATION_FRACTION * a.max()))
-    if first_sat < min_points:
-        return use
-    cut = use.copy()
-    cut[idx[first_sat] :] = False
-    return cut
-
-
 def envelope_growth_batch(
     q_rad_s: np.ndarray,
     dt_s: float,
     n_valid: np.ndarray | None = None,
+    member_breaks_s: Sequence[Sequence[float] | None] | None = None,
     **options: Any,
 ) -> list[OscillationSummary]:
-    """``envelope_growth`` for every member of a batch.
+    """``envelope_growth`` for every member of a batch, in one pass.
 
     Parameters
     ----------
@@ -449,15 +274,16 @@ def envelope_growth_batch(
         Sample step (s).
     n_valid : ndarray of int, shape (n_members,), optional
         Ticks recorded per member (``Record.n_valid``); later samples are ignored.
+    member_breaks_s : sequence, optional
+        Each member's ``breaks_s`` (s; None: none), instead of the ``breaks_s`` option.
     **options
         Keyword options of ``envelope_growth``.
 
     Returns
     -------
     list of OscillationSummary
-        One per member, in column order (see ``summaries_as_arrays``). Equal to
-        ``envelope_growth`` of each column; members with all samples finite are smoothed
-        together.
+        One per member, in column order (see ``summaries_as_arrays``), each equal to
+        ``envelope_growth`` of its column's first ``n_valid`` samples.
     """
     if not dt_s > 0.0:
         raise ValueError(f"dt_s must be > 0, got {dt_s}")
@@ -469,19 +295,52 @@ def envelope_growth_batch(
     if nv.shape != (n,):
         raise ValueError(f"n_valid must have shape ({n},), got {nv.shape}")
     opts = _options(options)
-    full = (nv >= m) & np.isfinite(q).all(axis=0)
-    cols = np.flatnonzero(full) if m >= 5 else np.empty(0, dtype=np.intp)
-    done: dict[int, OscillationSummary] = {}
-    if cols.size:
-        block = q[:, cols]
-        xs = _smooth(block, dt_s, opts.smooth_s)
-        noise = _noise_std(block)
-        for i, j in enumerate(cols):
-            done[int(j)] = _summary(np.ascontiguousarray(xs[:, i]), float(noise[i]), dt_s, opts)
-    return [
-        done[j] if j in done else envelope_growth(q[: int(nv[j]), j], dt_s, **options)
-        for j in range(n)
-    ]
+    if member_breaks_s is None:
+        breaks = [opts.breaks_s] * n
+    elif len(member_breaks_s) != n:
+        raise ValueError(f"member_breaks_s has {len(member_breaks_s)} entries for {n} members")
+    else:
+        breaks = [tuple(sorted(float(b) for b in mb or ())) for mb in member_breaks_s]
+    return _summaries(q, nv, dt_s, opts, breaks)
+
+
+def _summaries(
+    q: np.ndarray, n_valid: np.ndarray, dt_s: float, o: _Options, breaks: list[tuple[float, ...]]
+) -> list[OscillationSummary]:
+    """``envelope_growth`` of each column of ``q`` up to its first non-finite sample among
+    its first ``n_valid[j]``, with ``breaks[j]``: one kernel call for every member, then
+    each fit's slope (``tc @ yc / tc @ tc``, numpy's dot as before)."""
+    from harness.scoring import oscillation_kernel as ok
+
+    m, n = q.shape
+    x = np.empty((n, m))  # a member's samples contiguous
+    ok.members_major(q, x)
+    width = round(o.smooth_s / dt_s)
+    width += 1 - width % 2  # odd
+    w, mode = _smoother(width) if o.smooth_s > 0.0 and width >= 5 else (np.empty(0), 1)
+    starts = np.array([v for b in breaks for v in (0.0, *b)], dtype=np.float64)
+    starts_at = np.cumsum([0] + [len(b) + 1 for b in breaks])
+    par = np.array([o.min_amplitude_deg_s, o.deadband_deg_s, o.skip_s, o.noise_factor,
+                    o.min_half_cycles, o.settle_cycles, o.settle_s, o.settle_tol])  # fmt: skip
+    out = np.empty((n, ok.N_OUT))
+    tc, yc = np.empty((n, m // 2 + 1)), np.empty((n, m // 2 + 1))
+    nv = np.asarray(n_valid, dtype=np.int64)
+    ok.envelopes(x, nv, w, mode, dt_s, par, starts, starts_at, out, tc, yc)
+    summaries = []
+    for j, row in enumerate(out.tolist()):
+        sigma = math.nan
+        n_fit = int(row[ok.OUT_N_FIT])
+        if n_fit:
+            tc_j, yc_j = tc[j, :n_fit], yc[j, :n_fit]
+            sxx = float(tc_j @ tc_j)
+            if sxx > 0.0:
+                sigma = float(tc_j @ yc_j) / sxx
+        summaries.append(OscillationSummary(
+            sigma, row[ok.OUT_FREQ], row[ok.OUT_LC_AMP], row[ok.OUT_LC_FREQ],
+            row[ok.OUT_LAST_AMP], int(row[ok.OUT_N_USED]), bool(row[ok.OUT_SETTLED]),
+            int(row[ok.OUT_LENGTH]) * dt_s, row[ok.OUT_WIN_START], row[ok.OUT_WIN_END],
+        ))  # fmt: skip
+    return summaries
 
 
 def _options(options: dict[str, Any]) -> _Options:

@@ -258,32 +258,49 @@ def summarize_batch(time_s: np.ndarray, flags: np.ndarray, n_valid: np.ndarray) 
     """
     t = np.asarray(time_s, dtype=np.float64)
     m, _, n = flags.shape
+    nv = np.asarray(n_valid)
     # weight[k, j]: the time sample k of member j counts for (0 from its last sample on)
     weight_s = np.zeros((m, n))
-    counts = np.arange(m - 1)[:, None] < (np.asarray(n_valid) - 1)[None, :]
+    counts = np.arange(m - 1)[:, None] < (nv - 1)[None, :]
     weight_s[: m - 1] = np.diff(t)[:, None] * counts
     total_s = weight_s.sum(axis=0)
     on_s = np.einsum("kfn,kn->nf", flags, weight_s)
+    with np.errstate(divide="ignore", invalid="ignore"):  # members without time: below
+        pct = (100.0 * on_s / total_s[:, None]).tolist()
+    intervals = _pio_intervals(t, flags[:, PIO, :], nv)
     scores = []
-    for j, nj in enumerate(n_valid):
+    for j, nj in enumerate(nv.tolist()):
         if nj < 2 or total_s[j] <= 0:
             scores.append(RoverScore(0.0, dict.fromkeys(FLAG_NAMES, 0.0), []))
             continue
-        pct = 100.0 * on_s[j] / total_s[j]
-        on = flags[:nj, PIO, j]
-        edges = np.diff(np.concatenate(([0], on.view(np.int8), [0])))
-        starts = np.flatnonzero(edges == 1)
-        ends = np.flatnonzero(edges == -1)  # index after the last on-sample
-        intervals = [
-            (float(t[s]), float(t[min(e, nj - 1)]))
-            for s, e in zip(starts, ends, strict=True)
-            if s < nj - 1
-        ]
-        scores.append(RoverScore(
-            float(pct[PIO]), {name: float(pct[i]) for i, name in enumerate(FLAG_NAMES)},
-            intervals,
-        ))  # fmt: skip
+        scores.append(RoverScore(pct[j][PIO], dict(zip(FLAG_NAMES, pct[j], strict=False)),
+                                 intervals[j]))  # fmt: skip
     return scores
+
+
+def _pio_intervals(
+    t: np.ndarray, pio: np.ndarray, nv: np.ndarray
+) -> list[list[tuple[float, float]]]:
+    """Each member's PIO intervals ``(t0, t1)``: from the time of a first on-sample to
+    that of the sample after its last one (at most the member's last sample), for runs
+    of on-samples that start before the member's last sample."""
+    m, n = pio.shape
+    on = (pio & (np.arange(m)[:, None] < nv[None, :])).view(np.int8)
+    edges = np.zeros((n, m + 1), dtype=np.int8)
+    edges[:, 0] = on[0]
+    edges[:, 1:m] = (on[1:] - on[:-1]).T
+    edges[:, m] = -on[m - 1]
+    member, k = np.nonzero(edges)  # by member, then sample: starts and ends alternate
+    rising = edges[member, k] == 1
+    start_j, start_k, end_k = member[rising], k[rising], k[~rising]
+    last = nv[start_j] - 1
+    keep = start_k < last
+    t0 = t[start_k[keep]].tolist()
+    t1 = t[np.minimum(end_k, last)[keep]].tolist()
+    out: list[list[tuple[float, float]]] = [[] for _ in range(n)]
+    for j, a, b in zip(start_j[keep].tolist(), t0, t1, strict=True):
+        out[j].append((a, b))
+    return out
 
 
 def check_signals(

@@ -104,31 +104,33 @@ class OscillationScorer:
     columns: tuple[Column, ...] = OSCILLATION_COLUMNS
 
     def score(self, batch: Batch) -> list[dict[str, Any]]:
-        from harness.scoring.oscillation import envelope_growth, flag_times
+        import numpy as np
+
+        from harness.scoring.oscillation import envelope_growth_batch, flag_times
         from harness.scoring.rover import PIO
 
         flags = self.rover.flags(batch)
         if flags is None:
             return [{} for _ in batch.specs]
         rec = batch.record
-        row_q = rec.signals.index(self.rover.rate)
-        out = []
-        for j, facts in enumerate(batch.facts):
-            n = int(rec.n_valid[j])
-            times = flag_times(flags[:n, PIO, j], rec.dt_s)
-            osc = envelope_growth(rec.data[:n, row_q, j], rec.dt_s,
-                                  breaks_s=facts.command_steps_s)  # fmt: skip
-            out.append({
-                "time_to_pio_s": float(times["time_to_pio_s"]),
-                "pio_time_s": float(times["pio_time_s"]),
+        times = flag_times(flags[:, PIO, :], rec.dt_s, rec.n_valid)
+        q = rec.data[:, rec.signals.index(self.rover.rate), :]
+        breaks = [facts.command_steps_s for facts in batch.facts]
+        summaries = envelope_growth_batch(q, rec.dt_s, rec.n_valid, member_breaks_s=breaks)
+        first_s, total_s = (np.asarray(times[k]).tolist() for k in ("time_to_pio_s", "pio_time_s"))
+        return [
+            {
+                "time_to_pio_s": first,
+                "pio_time_s": total,
                 "q_growth_rate_1_s": osc.q_growth_rate_1_s,
                 "q_growth_window_start_s": osc.growth_window_start_s,
                 "q_growth_window_end_s": osc.growth_window_end_s,
                 "q_osc_freq_rad_s": osc.q_osc_freq_rad_s,
                 "limit_cycle_q_pp_deg_s": osc.limit_cycle_q_amp_deg_s,
                 "limit_cycle_freq_rad_s": osc.limit_cycle_freq_rad_s,
-            })  # fmt: skip
-        return out
+            }
+            for first, total, osc in zip(first_s, total_s, summaries, strict=True)
+        ]
 
 
 @dataclass(frozen=True)
@@ -142,17 +144,14 @@ class ActuationScorer:
     columns: tuple[Column, ...] = ACTUATION_COLUMNS
 
     def score(self, batch: Batch) -> list[dict[str, Any]]:
-        from harness.scoring.actuation import actuation_columns, no_actuation
+        from harness.scoring.actuation import actuation_batch, no_actuation
 
-        out = []
-        for j, facts in enumerate(batch.facts):
-            if facts.actuator is None or not batch.has(self.command, self.position):
-                out.append(no_actuation())
-                continue
-            member = batch.member(j)
-            cmd, pos = member.signal(self.command), member.signal(self.position)
-            out.append(actuation_columns(cmd, pos, facts.actuator, member.dt_s))
-        return out
+        limits = [facts.actuator for facts in batch.facts]
+        if not batch.has(self.command, self.position) or all(lim is None for lim in limits):
+            return [no_actuation() for _ in batch.specs]
+        rec = batch.record
+        rows = (rec.signals.index(self.command), rec.signals.index(self.position))
+        return actuation_batch(rec.data, rows, rec.n_valid, limits, rec.dt_s)
 
 
 @dataclass(frozen=True)
