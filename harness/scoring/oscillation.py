@@ -67,13 +67,15 @@ def flag_times(
         f = f[:, None]
     if f.ndim != 2:
         raise ValueError(f"pio_flag must be 1-D or 2-D, got shape {f.shape}")
+    from harness.scoring.rover_kernel import on_runs
+
     m, n = f.shape
-    if n_valid is not None:
-        nv = np.broadcast_to(np.asarray(n_valid, dtype=np.int64), (n,))
-        f = f & (np.arange(m)[:, None] < nv[None, :])
-    any_on = f.any(axis=0)
-    first = np.where(any_on, np.argmax(f, axis=0) * dt_s, np.nan)
-    total = np.count_nonzero(f, axis=0) * dt_s
+    nv = np.full(n, m) if n_valid is None else np.asarray(n_valid, dtype=np.int64)
+    nv = np.ascontiguousarray(np.broadcast_to(nv, (n,)))
+    first_k, count = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    on_runs(f, nv, first_k, count, np.empty((0, 3), dtype=np.int64))
+    first = np.where(first_k >= 0, first_k * dt_s, np.nan)
+    total = count * dt_s
     if one:
         return {"time_to_pio_s": float(first[0]), "pio_time_s": float(total[0])}
     return {"time_to_pio_s": first, "pio_time_s": total}

@@ -175,7 +175,7 @@ class RoverStream:
             raise ValueError(f"time_s must be 1-D, got shape {t.shape}")
         if m and not (t[0] > self._t_last_s and np.all(np.diff(t) > 0.0)):
             raise ValueError("time_s must be strictly increasing, also across calls")
-        flags = np.zeros((m, PIO + 1, self.n), dtype=np.bool_)
+        flags = np.empty((m, PIO + 1, self.n), dtype=np.bool_)  # the kernel sets each
         if m:
             rk.rover_kernel(t, p, q, self._par, self._det, self._mem, flags)
             self._t_last_s = float(t[-1])
@@ -187,7 +187,7 @@ class RoverStream:
             a = a[:, None]
         if a.shape != (m, self.n):
             raise ValueError(f"{name} must have shape ({m}, {self.n}), got {a.shape}")
-        return np.ascontiguousarray(a)
+        return a  # the kernel reads strided views (a record's rows) as they are
 
     def measurements(self) -> dict[str, np.ndarray]:
         """Latest measured values per member (NaN until measured).
@@ -284,23 +284,32 @@ def _pio_intervals(
     """Each member's PIO intervals ``(t0, t1)``: from the time of a first on-sample to
     that of the sample after its last one (at most the member's last sample), for runs
     of on-samples that start before the member's last sample."""
-    m, n = pio.shape
-    on = (pio & (np.arange(m)[:, None] < nv[None, :])).view(np.int8)
-    edges = np.zeros((n, m + 1), dtype=np.int8)
-    edges[:, 0] = on[0]
-    edges[:, 1:m] = (on[1:] - on[:-1]).T
-    edges[:, m] = -on[m - 1]
-    member, k = np.nonzero(edges)  # by member, then sample: starts and ends alternate
-    rising = edges[member, k] == 1
-    start_j, start_k, end_k = member[rising], k[rising], k[~rising]
-    last = nv[start_j] - 1
-    keep = start_k < last
-    t0 = t[start_k[keep]].tolist()
-    t1 = t[np.minimum(end_k, last)[keep]].tolist()
-    out: list[list[tuple[float, float]]] = [[] for _ in range(n)]
-    for j, a, b in zip(start_j[keep].tolist(), t0, t1, strict=True):
+    runs = on_runs(pio, nv)[2]
+    member, start, end = runs.T
+    last = nv[member] - 1
+    keep = start < last
+    t0 = t[start[keep]].tolist()
+    t1 = t[np.minimum(end, last)[keep]].tolist()
+    out: list[list[tuple[float, float]]] = [[] for _ in range(pio.shape[1])]
+    for j, a, b in zip(member[keep].tolist(), t0, t1, strict=True):
         out[j].append((a, b))
     return out
+
+
+def on_runs(flag: np.ndarray, n_valid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per member of ``flag`` (m, n) bool, over its first ``n_valid`` samples: the first
+    on-sample (-1: none), the number of on-samples, and the runs of on-samples as rows
+    (member, first sample, sample after the last), by member then time (``rk.on_runs``)."""
+    n = flag.shape[1]
+    nv = np.asarray(n_valid, dtype=np.int64)
+    first, count = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    runs = np.empty((64 * n, 3), dtype=np.int64)
+    n_runs = rk.on_runs(flag, nv, first, count, runs)
+    if n_runs > runs.shape[0]:
+        runs = np.empty((n_runs, 3), dtype=np.int64)
+        rk.on_runs(flag, nv, first, count, runs)
+    runs = runs[:n_runs]
+    return first, count, runs[np.argsort(runs[:, 0], kind="stable")]
 
 
 def check_signals(

@@ -236,3 +236,36 @@ def rover_kernel(
                     flags[k, f, j] = v
                     on = on and v
                 flags[k, 4, j] = on
+
+
+@numba.njit(cache=True)
+def on_runs(flag, n_valid, first, count, runs):
+    """Runs of on-samples of ``flag`` (m, n) bool per member, over its first ``n_valid``:
+    ``first[j]`` the first on-sample (-1: none), ``count[j]`` how many, and ``runs``
+    (n_runs, 3): member, first on-sample and the sample after the last of each run, in
+    the order they end. Returns ``n_runs`` (at most ``runs.shape[0]`` are written: call
+    again with room for the returned number). Samples outer: members are contiguous."""
+    m, n = flag.shape
+    first[:] = -1
+    count[:] = 0
+    length = np.minimum(np.maximum(n_valid, 0), m)
+    on = np.zeros(n, dtype=np.bool_)
+    start = np.zeros(n, dtype=np.int64)
+    n_runs = 0
+    for k in range(m + 1):
+        for j in range(n):
+            if k < length[j] and flag[k, j]:
+                count[j] += 1
+                if first[j] < 0:
+                    first[j] = k
+                if not on[j]:
+                    start[j] = k
+                    on[j] = True
+            elif on[j] and k <= length[j]:
+                if n_runs < runs.shape[0]:
+                    runs[n_runs, 0] = j
+                    runs[n_runs, 1] = start[j]
+                    runs[n_runs, 2] = k
+                n_runs += 1
+                on[j] = False
+    return n_runs
