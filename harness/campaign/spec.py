@@ -152,14 +152,14 @@ def flat_params(spec: RunSpec) -> dict[str, Any]:
     run's plant does not use are left out."""
     out: dict[str, Any] = {}
 
-    def walk(prefix: str, value: Any) -> None:
-        if isinstance(value, dict):
-            for k, v in value.items():
-                walk(f"{prefix}.{k}" if prefix else k, v)
-        elif isinstance(value, list | tuple):
-            out[prefix] = json.dumps(value)
-        else:
-            out[prefix] = value
+    def walk(prefix: str, value: dict[str, Any]) -> None:  # prefix: "" or "section."
+        for k, v in value.items():
+            if isinstance(v, dict):
+                walk(f"{prefix}{k}.", v)
+            elif isinstance(v, list | tuple):
+                out[f"{prefix}{k}"] = json.dumps(v)
+            else:
+                out[f"{prefix}{k}"] = v
 
     data = spec.model_dump(exclude=set(plant_kind(spec.plant.kind).unused_sections))
     if data.get("stick") is not None:  # a flown history is the run's data, not a column

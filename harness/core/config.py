@@ -40,7 +40,8 @@ class Section(BaseModel):
     def _omit_added_defaults(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
         data = handler(self)
         for name in self.added_fields:
-            if name in data and getattr(self, name) == type(self).model_fields[name].default:
+            field = type(self).__pydantic_fields__[name]  # not model_fields: a slow property
+            if name in data and getattr(self, name) == field.default:
                 del data[name]
         return data
 

@@ -67,7 +67,7 @@ P_Q_READ = 8  # factor on the measured q peak-to-peak: 1 peak-to-peak, 0.5 magni
 N_PAR = 9
 
 TWO_PI = 2.0 * math.pi
-BLOCK = 64  # samples per cache block in the kernel
+BLOCK = 16  # samples per cache block in the kernel (16: fastest over paper_stage1)
 
 
 def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -80,7 +80,7 @@ def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
     return det, mem
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_DIR] = direction
     s[D_EXT_X] = x
@@ -91,7 +91,7 @@ def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_HAS_AFT] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _confirm(s: np.ndarray, t: float) -> None:
     """Record the running extreme as a peak, refined by a parabola through 3 samples."""
     d = s[D_DIR]
@@ -126,7 +126,7 @@ def _confirm(s: np.ndarray, t: float) -> None:
     s[D_CONF_T] = t
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def detect(s: np.ndarray, t: float, x: float, deadband: float) -> int:
     """Feed one sample to a peak detector.
 
