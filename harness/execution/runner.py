@@ -219,10 +219,14 @@ def score_batch(
     """Status of every member of a batch, then the columns of its plant's scorers (those
     that produce one of ``columns``, if given)."""
     plant = plant_of(specs[0])
-    rows, status = [], []
+    rows: list[dict[str, Any]] = []
+    status: list[str] = []
     for j, spec in enumerate(specs):
         n = int(record.n_valid[j])
-        row = base_row(spec) | {"wall_time_s": wall_s, "duration_flown_s": n * record.dt_s}
+        row: dict[str, Any] = base_row(spec) | {
+            "wall_time_s": wall_s,
+            "duration_flown_s": n * record.dt_s,
+        }
         if record.failure is not None:
             row |= {"status": "diverged", "reason": f"{record.failure}"}
         elif n < spec.n_ticks:
