@@ -38,6 +38,9 @@ CAMPAIGNS = Path(__file__).parents[1] / "campaigns"
 REFERENCE = Path(__file__).parent / "reference"
 RTOL = 1e-12
 JSBSIM_RUNS = 3  # of paper_stage2, spread over it
+# score_batch without criteria before issue 19's scorer work (ms per run, this benchmark,
+# 2 cores, 23 December 2026): the target is a third of it
+BEFORE_MS = 1.90
 SKIPPED = set(names(CRITERIA_COLUMNS)) | {"wall_time_s"}
 
 
@@ -89,8 +92,8 @@ def check(name: str, frame: pd.DataFrame, store: bool) -> tuple[int, float]:
         frame.to_parquet(path, compression="zstd")
         frame = pd.read_parquet(path)  # what a later run compares against
     ref = pd.read_parquet(path)
-    if sorted(ref.columns) != sorted(frame.columns) or len(ref) != len(frame):
-        print(f"{name}: columns or rows differ from {path.name}'s:",
+    if list(ref.columns) != list(frame.columns) or len(ref) != len(frame):
+        print(f"{name}: columns (or their order) or rows differ from {path.name}'s:",
               sorted(set(ref.columns) ^ set(frame.columns)), len(ref), len(frame))  # fmt: skip
         return 1, np.inf
     bad, worst = 0, 0.0
@@ -163,6 +166,8 @@ def measure(store: bool, repeat: int, jsbsim: bool) -> None:
         score_s / n * 1e3,
         "ms",
         total_s / n * 1e3,
+        target=f"ours <= {BEFORE_MS / 3:.2f} (1/3 of {BEFORE_MS} before)",
+        met=score_s / n * 1e3 <= BEFORE_MS / 3,
     )
     if bad:
         sys.exit(f"{bad} columns differ from benchmarks/reference/")

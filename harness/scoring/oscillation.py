@@ -302,7 +302,9 @@ def envelope_growth_batch(
     elif len(member_breaks_s) != n:
         raise ValueError(f"member_breaks_s has {len(member_breaks_s)} entries for {n} members")
     else:
-        breaks = [tuple(sorted(float(b) for b in mb or ())) for mb in member_breaks_s]
+        breaks = [
+            tuple(sorted(float(b) for b in (() if mb is None else mb))) for mb in member_breaks_s
+        ]
     return _summaries(q, nv, dt_s, opts, breaks)
 
 
