@@ -256,15 +256,14 @@ def summarize_batch(time_s: np.ndarray, flags: np.ndarray, n_valid: np.ndarray) 
     flags : (m, 5, n) bool.
     n_valid : (n,) samples that count per member (a member that stopped early).
     """
-    t = np.asarray(time_s, dtype=np.float64)
-    m, _, n = flags.shape
-    nv = np.asarray(n_valid)
-    # weight[k, j]: the time sample k of member j counts for (0 from its last sample on)
-    weight_s = np.zeros((m, n))
-    counts = np.arange(m - 1)[:, None] < (nv - 1)[None, :]
-    weight_s[: m - 1] = np.diff(t)[:, None] * counts
-    total_s = weight_s.sum(axis=0)
-    on_s = np.einsum("kfn,kn->nf", flags, weight_s)
+    t = np.ascontiguousarray(time_s, dtype=np.float64)
+    _, n_flags, n = flags.shape
+    nv = np.asarray(n_valid, dtype=np.int64)
+    # sample k of member j counts for t[k+1] - t[k], up to its last sample; summed in
+    # order over k (as the weighted sums of numpy's einsum and sum did before)
+    on_s, total_s = np.empty((n_flags, n)), np.empty(n)
+    rk.flagged_time(t, flags, nv, on_s, total_s)
+    on_s = on_s.T
     with np.errstate(divide="ignore", invalid="ignore"):  # members without time: below
         pct = (100.0 * on_s / total_s[:, None]).tolist()
     intervals = _pio_intervals(t, flags[:, PIO, :], nv)

@@ -269,3 +269,27 @@ def on_runs(flag, n_valid, first, count, runs):
                 n_runs += 1
                 on[j] = False
     return n_runs
+
+
+@numba.njit(cache=True)
+def flagged_time(time_s, flags, n_valid, on_s, total_s):
+    """Per member, the time each flag is on and the time that counts (s): sample ``k``
+    weighs ``t[k+1] - t[k]`` up to the member's last sample (which weighs nothing), summed
+    over ``k`` in order into ``on_s`` (5, n) and ``total_s`` (n,). Members innermost
+    (contiguous in ``flags``, (m, 5, n)); an off flag or a sample that does not count
+    adds 0.0, so the loops have no branch and vectorise."""
+    m, n_flags, n = flags.shape
+    last = n_valid - 1
+    total_s[:] = 0.0
+    for k in range(m - 1):
+        dt = time_s[k + 1] - time_s[k]
+        for j in range(n):
+            total_s[j] += dt if k < last[j] else 0.0
+    for f in range(n_flags):
+        acc = on_s[f]
+        acc[:] = 0.0
+        for k in range(m - 1):
+            dt = time_s[k + 1] - time_s[k]
+            row = flags[k, f]
+            for j in range(n):
+                acc[j] += dt if (row[j] and k < last[j]) else 0.0
