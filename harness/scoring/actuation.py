@@ -129,20 +129,18 @@ def _actuation(data, cmd_row, pos_row, n_valid, par, extremes, counts):
     extremes[1, :] = -np.inf
     nan = np.zeros(n, dtype=np.bool_)
     for k in range(n_ticks):
-        for j in range(n):
-            if k >= n_valid[j]:
-                continue
+        for j in range(n):  # a tick past n_valid changes nothing: selects, not branches
+            valid = k < n_valid[j]
             pos = data[k, pos_row, j]
             cmd = data[k, cmd_row, j]
-            if math.isnan(pos):
-                nan[j] = True
-            extremes[0, j] = min(extremes[0, j], pos)
-            extremes[1, j] = max(extremes[1, j], pos)
+            nan[j] |= valid and math.isnan(pos)
+            extremes[0, j] = min(extremes[0, j], pos) if valid else extremes[0, j]
+            extremes[1, j] = max(extremes[1, j], pos) if valid else extremes[1, j]
             hi, lo = par[0, j], par[1, j]
-            if (pos >= hi and cmd >= hi) or (pos <= lo and cmd <= lo):
-                counts[0, j] += 1
-            if k > 0 and abs(pos - data[k - 1, pos_row, j]) >= par[2, j]:
-                counts[1, j] += 1
+            on_limit = (pos >= hi and cmd >= hi) or (pos <= lo and cmd <= lo)
+            counts[0, j] += valid and on_limit
+            at_rate = k > 0 and abs(pos - data[k - 1, pos_row, j]) >= par[2, j]
+            counts[1, j] += valid and at_rate
     for j in range(n):
         if nan[j]:
             extremes[:, j] = np.nan

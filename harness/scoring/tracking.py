@@ -13,13 +13,13 @@ def tracking_error(data, cmd_row, theta_row, q_row, n_valid, out):
     sums = np.zeros(n)
     q_max = np.zeros(n)
     for k in range(n_ticks):
-        for j in range(n):
-            if k < n_valid[j]:
-                e = data[k, cmd_row, j] - data[k, theta_row, j]
-                sums[j] += e * e
-                q = abs(data[k, q_row, j])
-                if q > q_max[j]:
-                    q_max[j] = q
+        for j in range(n):  # a tick past n_valid adds 0.0: selects, not branches
+            valid = k < n_valid[j]
+            e = data[k, cmd_row, j] - data[k, theta_row, j]
+            sums[j] += e * e if valid else 0.0
+            q = abs(data[k, q_row, j])
+            if valid and q > q_max[j]:
+                q_max[j] = q
     for j in range(n):
         out[j, 0] = np.sqrt(sums[j] / n_valid[j]) if n_valid[j] > 0 else np.nan
         out[j, 1] = q_max[j] if n_valid[j] > 0 else np.nan
