@@ -175,7 +175,7 @@ class RoverStream:
             raise ValueError(f"time_s must be 1-D, got shape {t.shape}")
         if m and not (t[0] > self._t_last_s and np.all(np.diff(t) > 0.0)):
             raise ValueError("time_s must be strictly increasing, also across calls")
-        flags = np.zeros((m, PIO + 1, self.n), dtype=np.bool_)
+        flags = np.empty((m, PIO + 1, self.n), dtype=np.bool_)  # the kernel sets each
         if m:
             rk.rover_kernel(t, p, q, self._par, self._det, self._mem, flags)
             self._t_last_s = float(t[-1])
@@ -187,7 +187,7 @@ class RoverStream:
             a = a[:, None]
         if a.shape != (m, self.n):
             raise ValueError(f"{name} must have shape ({m}, {self.n}), got {a.shape}")
-        return np.ascontiguousarray(a)
+        return a  # the kernel reads strided views (a record's rows) as they are
 
     def measurements(self) -> dict[str, np.ndarray]:
         """Latest measured values per member (NaN until measured).
@@ -256,34 +256,59 @@ def summarize_batch(time_s: np.ndarray, flags: np.ndarray, n_valid: np.ndarray) 
     flags : (m, 5, n) bool.
     n_valid : (n,) samples that count per member (a member that stopped early).
     """
-    t = np.asarray(time_s, dtype=np.float64)
-    m, _, n = flags.shape
-    # weight[k, j]: the time sample k of member j counts for (0 from its last sample on)
-    weight_s = np.zeros((m, n))
-    counts = np.arange(m - 1)[:, None] < (np.asarray(n_valid) - 1)[None, :]
-    weight_s[: m - 1] = np.diff(t)[:, None] * counts
-    total_s = weight_s.sum(axis=0)
-    on_s = np.einsum("kfn,kn->nf", flags, weight_s)
+    t = np.ascontiguousarray(time_s, dtype=np.float64)
+    _, n_flags, n = flags.shape
+    nv = np.asarray(n_valid, dtype=np.int64)
+    # sample k of member j counts for t[k+1] - t[k], up to its last sample; summed in
+    # order over k (as the weighted sums of numpy's einsum and sum did before)
+    on_s, total_s = np.empty((n_flags, n)), np.empty(n)
+    rk.flagged_time(t, flags, nv, on_s, total_s)
+    on_s = on_s.T
+    with np.errstate(divide="ignore", invalid="ignore"):  # members without time: below
+        pct = (100.0 * on_s / total_s[:, None]).tolist()
+    intervals = _pio_intervals(t, flags[:, PIO, :], nv)
     scores = []
-    for j, nj in enumerate(n_valid):
+    for j, nj in enumerate(nv.tolist()):
         if nj < 2 or total_s[j] <= 0:
             scores.append(RoverScore(0.0, dict.fromkeys(FLAG_NAMES, 0.0), []))
             continue
-        pct = 100.0 * on_s[j] / total_s[j]
-        on = flags[:nj, PIO, j]
-        edges = np.diff(np.concatenate(([0], on.view(np.int8), [0])))
-        starts = np.flatnonzero(edges == 1)
-        ends = np.flatnonzero(edges == -1)  # index after the last on-sample
-        intervals = [
-            (float(t[s]), float(t[min(e, nj - 1)]))
-            for s, e in zip(starts, ends, strict=True)
-            if s < nj - 1
-        ]
-        scores.append(RoverScore(
-            float(pct[PIO]), {name: float(pct[i]) for i, name in enumerate(FLAG_NAMES)},
-            intervals,
-        ))  # fmt: skip
+        scores.append(RoverScore(pct[j][PIO], dict(zip(FLAG_NAMES, pct[j], strict=False)),
+                                 intervals[j]))  # fmt: skip
     return scores
+
+
+def _pio_intervals(
+    t: np.ndarray, pio: np.ndarray, nv: np.ndarray
+) -> list[list[tuple[float, float]]]:
+    """Each member's PIO intervals ``(t0, t1)``: from the time of a first on-sample to
+    that of the sample after its last one (at most the member's last sample), for runs
+    of on-samples that start before the member's last sample."""
+    runs = on_runs(pio, nv)[2]
+    member, start, end = runs.T
+    last = nv[member] - 1
+    keep = start < last
+    t0 = t[start[keep]].tolist()
+    t1 = t[np.minimum(end, last)[keep]].tolist()
+    out: list[list[tuple[float, float]]] = [[] for _ in range(pio.shape[1])]
+    for j, a, b in zip(member[keep].tolist(), t0, t1, strict=True):
+        out[j].append((a, b))
+    return out
+
+
+def on_runs(flag: np.ndarray, n_valid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per member of ``flag`` (m, n) bool, over its first ``n_valid`` samples: the first
+    on-sample (-1: none), the number of on-samples, and the runs of on-samples as rows
+    (member, first sample, sample after the last), by member then time (``rk.on_runs``)."""
+    n = flag.shape[1]
+    nv = np.asarray(n_valid, dtype=np.int64)
+    first, count = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    runs = np.empty((64 * n, 3), dtype=np.int64)
+    n_runs = rk.on_runs(flag, nv, first, count, runs)
+    if n_runs > runs.shape[0]:
+        runs = np.empty((n_runs, 3), dtype=np.int64)
+        rk.on_runs(flag, nv, first, count, runs)
+    runs = runs[:n_runs]
+    return first, count, runs[np.argsort(runs[:, 0], kind="stable")]
 
 
 def check_signals(

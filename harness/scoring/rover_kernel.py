@@ -67,7 +67,7 @@ P_Q_READ = 8  # factor on the measured q peak-to-peak: 1 peak-to-peak, 0.5 magni
 N_PAR = 9
 
 TWO_PI = 2.0 * math.pi
-BLOCK = 64  # samples per cache block in the kernel
+BLOCK = 16  # samples per cache block in the kernel (16: fastest over paper_stage1)
 
 
 def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -80,7 +80,7 @@ def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
     return det, mem
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_DIR] = direction
     s[D_EXT_X] = x
@@ -91,7 +91,7 @@ def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_HAS_AFT] = 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _confirm(s: np.ndarray, t: float) -> None:
     """Record the running extreme as a peak, refined by a parabola through 3 samples."""
     d = s[D_DIR]
@@ -126,7 +126,7 @@ def _confirm(s: np.ndarray, t: float) -> None:
     s[D_CONF_T] = t
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def detect(s: np.ndarray, t: float, x: float, deadband: float) -> int:
     """Feed one sample to a peak detector.
 
@@ -236,3 +236,60 @@ def rover_kernel(
                     flags[k, f, j] = v
                     on = on and v
                 flags[k, 4, j] = on
+
+
+@numba.njit(cache=True)
+def on_runs(flag, n_valid, first, count, runs):
+    """Runs of on-samples of ``flag`` (m, n) bool per member, over its first ``n_valid``:
+    ``first[j]`` the first on-sample (-1: none), ``count[j]`` how many, and ``runs``
+    (n_runs, 3): member, first on-sample and the sample after the last of each run, in
+    the order they end. Returns ``n_runs`` (at most ``runs.shape[0]`` are written: call
+    again with room for the returned number). Samples outer: members are contiguous."""
+    m, n = flag.shape
+    first[:] = -1
+    count[:] = 0
+    length = np.minimum(np.maximum(n_valid, 0), m)
+    on = np.zeros(n, dtype=np.bool_)
+    start = np.zeros(n, dtype=np.int64)
+    n_runs = 0
+    for k in range(m + 1):
+        for j in range(n):
+            if k < length[j] and flag[k, j]:
+                count[j] += 1
+                if first[j] < 0:
+                    first[j] = k
+                if not on[j]:
+                    start[j] = k
+                    on[j] = True
+            elif on[j] and k <= length[j]:
+                if n_runs < runs.shape[0]:
+                    runs[n_runs, 0] = j
+                    runs[n_runs, 1] = start[j]
+                    runs[n_runs, 2] = k
+                n_runs += 1
+                on[j] = False
+    return n_runs
+
+
+@numba.njit(cache=True)
+def flagged_time(time_s, flags, n_valid, on_s, total_s):
+    """Per member, the time each flag is on and the time that counts (s): sample ``k``
+    weighs ``t[k+1] - t[k]`` up to the member's last sample (which weighs nothing), summed
+    over ``k`` in order into ``on_s`` (5, n) and ``total_s`` (n,). Members innermost
+    (contiguous in ``flags``, (m, 5, n)); an off flag or a sample that does not count
+    adds 0.0, so the loops have no branch and vectorise."""
+    m, n_flags, n = flags.shape
+    last = n_valid - 1
+    total_s[:] = 0.0
+    for k in range(m - 1):
+        dt = time_s[k + 1] - time_s[k]
+        for j in range(n):
+            total_s[j] += dt if k < last[j] else 0.0
+    for f in range(n_flags):
+        acc = on_s[f]
+        acc[:] = 0.0
+        for k in range(m - 1):
+            dt = time_s[k + 1] - time_s[k]
+            row = flags[k, f]
+            for j in range(n):
+                acc[j] += dt if (row[j] and k < last[j]) else 0.0
