@@ -29,7 +29,7 @@ from harness.core.memo import forget_all
 from harness.execution.build import build
 from harness.execution.onset import resolve_onsets
 from harness.execution.runner import batches
-from harness.execution.workers import one_blas_thread
+from harness.execution.workers import blas_on_one_thread
 from harness.plants.aircraft import pilot_vehicle_loop
 from harness.scoring.columns import CRITERIA_COLUMNS, names
 from harness.scoring.criteria.pilot_vehicle import loop_columns, loop_columns_batch
@@ -87,7 +87,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--store", action="store_true", help="write the reference copies")
     args = parser.parse_args()
-    with one_blas_thread():  # as in a worker: small solves on many BLAS threads crawl
+    with blas_on_one_thread():  # as in a worker: small solves on many BLAS threads crawl
         measure(args.store)
 
 

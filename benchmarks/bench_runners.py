@@ -110,7 +110,10 @@ def main() -> None:
             times["w1"].append(as_typed(tmp / f"w1_{i}", "--workers", "1"))
             times["w2"].append(as_typed(tmp / f"w2_{i}", "--workers", "2"))
             times["dask"].append(as_typed(tmp / f"dask_{i}", "--dask", "local:2"))
-        batch_s, one_s = engine_per_run_s()
+        from harness.execution.workers import blas_on_one_thread
+
+        with blas_on_one_thread():  # as in a worker: small solves on many BLAS threads crawl
+            batch_s, one_s = engine_per_run_s()
         pd.testing.assert_frame_equal(table(tmp / "w2_0"), table(tmp / "dask_0"))
         pd.testing.assert_frame_equal(table(tmp / "w2_0"), table(tmp / "w1_0"))
     best = {k: min(v) for k, v in times.items()}

@@ -31,7 +31,7 @@ from harness.campaign.campaign_file import load_campaign
 from harness.execution import runner
 from harness.execution.build import plant_of
 from harness.execution.onset import resolve_onsets
-from harness.execution.workers import one_blas_thread
+from harness.execution.workers import blas_on_one_thread
 from harness.scoring.columns import CRITERIA_COLUMNS, names
 
 CAMPAIGNS = Path(__file__).parents[1] / "campaigns"
@@ -134,7 +134,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=1, help="best of N (default 1)")
     parser.add_argument("--no-jsbsim", action="store_true", help="skip the JSBSim runs")
     args = parser.parse_args()
-    with one_blas_thread():  # as in a worker
+    with blas_on_one_thread():  # as in a worker
         measure(args.store, args.repeat, not args.no_jsbsim)
 
 
