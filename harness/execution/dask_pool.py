@@ -16,6 +16,21 @@ from harness.core.errors import UserError
 
 DASK_SCHEMES = ("tcp", "tls", "ws", "wss")  # a scheduler another process can reach
 DASK_CONNECT_S = 30.0  # generous: a loaded machine is slow to accept
+# How a ``local:N`` cluster runs; none of it changes a result, and a scheduler given by
+# address keeps its own configuration. Measured on paper_stage1 (2 workers, 2 cores):
+# - workers forked from this process, like the local ones (Dask's default spawns fresh
+#   interpreters: each imports Dask and the harness again, ~1.5 s of CPU, then pays the
+#   interpreter's full teardown when the cluster closes, 2.6 s of the close here);
+# - glibc's default heap: Dask sets MALLOC_TRIM_THRESHOLD_ for a spawned worker, which
+#   sends every array over 128 kB to a fresh mmap, and a batch's large temporaries then
+#   page-fault 10-20x more (+30-40 % CPU per task);
+# - no statistical profiler (it samples the task's stack every 10 ms for a dashboard that
+#   is off).
+LOCAL_CONFIG = {
+    "distributed.worker.multiprocessing-method": "fork",
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+}
 
 
 def local_workers(address: str) -> int | None:
@@ -72,11 +87,13 @@ class DaskPool:
     def _connect(self) -> Any:
         if self._client is not None:
             return self._client
+        import dask
         from dask.distributed import Client, LocalCluster
 
         if self.n_local is not None:
-            self._cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
-                                         processes=True, dashboard_address=None)  # fmt: skip
+            with dask.config.set(LOCAL_CONFIG):  # read as the nannies start their workers
+                self._cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
+                                             processes=True, dashboard_address=None)  # fmt: skip
             self._client = Client(self._cluster)
         else:
             try:
