@@ -25,11 +25,18 @@ DASK_CONNECT_S = 30.0  # generous: a loaded machine is slow to accept
 #   sends every array over 128 kB to a fresh mmap, and a batch's large temporaries then
 #   page-fault 10-20x more (+30-40 % CPU per task);
 # - no statistical profiler (it samples the task's stack every 10 ms for a dashboard that
-#   is off).
+#   is off), and the event loops' periodic checks slowed down (the 20 ms loop tick, the
+#   100 ms memory polls, the 500 ms system monitor, work stealing every 100 ms, which
+#   single-threaded workers taking one queued task at a time never need): together 1.35 s
+#   -> 0.44 s of this process's CPU over the campaign, and about 1 s less in each worker.
 LOCAL_CONFIG = {
     "distributed.worker.multiprocessing-method": "fork",
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.scheduler.work-stealing": False,
 }
 
 
