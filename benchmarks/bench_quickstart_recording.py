@@ -1,10 +1,11 @@
 """The quick-start campaign with and without recordings, in-process and as typed.
 
 In-process: ``campaigns/quickstart.yaml`` flown by ``run_campaign`` on one worker with
-``record: none`` and ``record: all``, interleaved, best of ``REPEAT`` each, after a
-warm-up (imports done, kernels compiled). As typed: ``harness run`` of the same campaign
-in a fresh process (all cores, as a user types it), best of 3 each. Target: recording
-adds at most 15 %.
+``record: none`` and ``record: all`` (the recorder ``harness run`` uses), interleaved, best
+of ``REPEAT`` each, after a warm-up (imports done, kernels compiled, Rerun's first file).
+As typed: ``harness run`` of the same campaign in a fresh process (all cores, as a user
+types it), interleaved, best of ``TYPED_REPEAT`` each. Target: recording adds at most
+15 %.
 """
 
 from __future__ import annotations
@@ -19,9 +20,11 @@ from bench_line import bench_line
 
 from harness.campaign.campaign_file import load_campaign
 from harness.execution.execute import Options, run_campaign
+from harness.outputs.recording_policy import RECORDER
 
 CAMPAIGN = Path(__file__).parents[1] / "campaigns" / "quickstart.yaml"
 REPEAT = 7
+TYPED_REPEAT = 5
 TARGET = 1.15
 
 
@@ -29,7 +32,7 @@ def in_process(policy: str, out: Path) -> float:
     campaign = load_campaign(CAMPAIGN)
     campaign.keys = campaign.keys.model_copy(update={"record": policy})
     start = time.perf_counter()
-    run_campaign(campaign, Options(out, workers=1, fresh=True))
+    run_campaign(campaign, Options(out, workers=1, fresh=True, recorder=RECORDER))
     return time.perf_counter() - start
 
 
@@ -53,7 +56,7 @@ def main() -> None:
         for policy in typed:
             text = CAMPAIGN.read_text().replace("record: pio", f"record: {policy}")
             (tmp / f"quickstart_{policy}.yaml").write_text(text)
-        for i in range(3):
+        for i in range(TYPED_REPEAT):
             for policy in typed:
                 path = tmp / f"quickstart_{policy}.yaml"
                 typed[policy].append(as_typed(path, tmp / f"cli_{policy}{i}"))
@@ -65,7 +68,7 @@ def main() -> None:
     print(f"  record: none   {without:7.3f} s")
     print(f"  record: all    {with_all:7.3f} s   (+{100 * (with_all / without - 1):.1f} %,"
           f" {per_ms:.1f} ms per recording; target <= +15 %)")  # fmt: skip
-    print(f"  `harness run` as typed, best of 3: none {typed_without:.2f} s,"
+    print(f"  `harness run` as typed, best of {TYPED_REPEAT}: none {typed_without:.2f} s,"
           f" all {typed_with:.2f} s (+{100 * (typed_with / typed_without - 1):.1f} %)")  # fmt: skip
     bench_line(
         f"quick start ({n_runs} runs), record: all (vs record: none), 1 worker",

@@ -80,10 +80,8 @@ class Options:
 
 class Recorder(Protocol):
     """What writes a finished run's recording in the worker that flew it (the outputs
-    layer's ``recording_policy.RECORDER``): picklable, with the modules a worker should
-    import when it starts."""
-
-    warm_modules: tuple[str, ...]
+    layer's ``recording_policy.RECORDER``): picklable; it imports its writer (Rerun, half
+    a second) on its first recording, so a worker that records nothing never does."""
 
     def __call__(self, outcome: Outcome, out: Path, policy: str) -> Path | None: ...
 
@@ -174,7 +172,7 @@ class _Pool:
         self, stack: ExitStack, workers: int, campaign: Campaign, options: Options
     ) -> None:
         self.stack, self.workers = stack, workers
-        self.modules = _worker_modules(campaign, options.recorder)
+        self.modules = _worker_modules(campaign)
         self._started: Workers | None = None
 
     def _local(self, n_items: int) -> Workers | None:
@@ -209,15 +207,13 @@ def _tagged(fn: Callable[..., Any], i: int, item: tuple) -> tuple[int, Any]:
     return i, fn(*item)
 
 
-def _worker_modules(campaign: Campaign, recorder: Recorder | None) -> list[str]:
-    """What a worker imports when it starts: the runner, the kernels, the campaign's
-    plant kinds and the recording writer if the campaign records (a plant that loads
-    its simulator lazily loads it once per worker, on its first task)."""
+def _worker_modules(campaign: Campaign) -> list[str]:
+    """What a worker imports when it starts: the runner, the kernels and the campaign's
+    plant kinds (a plant that loads its simulator lazily loads it once per worker, on
+    its first task; the recording writer is imported by the first recording)."""
     modules = ["harness.execution.runner", "harness.core.kernels"]
     kinds = sorted({spec.plant.kind for spec in campaign.runs})
     modules += [plant_kind(kind).build.__module__ for kind in kinds]
-    if recorder is not None and campaign.keys.record != "none":
-        modules += [type(recorder).__module__, *recorder.warm_modules]
     return modules
 
 

@@ -42,9 +42,9 @@ def maybe_record(outcome: Outcome, out: Path, policy: str) -> Path | None:
 
 class RunRecorder:
     """``maybe_record`` as the recorder ``harness.execution.execute.Options`` takes: a
-    picklable object (workers and Dask get it) naming what a worker imports at start."""
-
-    warm_modules: tuple[str, ...] = ("harness.outputs.recording",)
+    picklable object (workers and Dask get it). Rerun is imported by a worker's first
+    recording, not when it starts: a worker whose runs the policy does not record (``pio``,
+    ``failed``) never pays for it."""
 
     def __call__(self, outcome: Outcome, out: Path, policy: str) -> Path | None:
         return maybe_record(outcome, out, policy)
