@@ -1,9 +1,10 @@
 """A Dask cluster as a campaign's pool: the same ``map`` / ``unordered`` as the local
 workers, so onset searches and tasks both fly on the cluster, not in the client.
 
-The cluster (``local:N``: a ``LocalCluster`` of N single-threaded processes; else the
-address of a running scheduler) is reached on first use, so a campaign with nothing
-left to fly starts none, and closed with the pool.
+The cluster (``local:N``: a ``LocalCluster`` of N single-threaded worker processes forked
+from this one, configured by ``LOCAL_CONFIG``; else the address of a running scheduler)
+is reached on first use, so a campaign with nothing left to fly starts none, and closed
+with the pool.
 """
 
 from __future__ import annotations
@@ -29,8 +30,11 @@ DASK_CONNECT_S = 30.0  # generous: a loaded machine is slow to accept
 #   100 ms memory polls, the 500 ms system monitor, work stealing every 100 ms, which
 #   single-threaded workers taking one queued task at a time never need): together 1.35 s
 #   -> 0.44 s of this process's CPU over the campaign, and about 1 s less in each worker.
+# A forked worker starts with this process's signal handlers; ``dask_setup`` (run in each
+# worker as it starts, a Dask preload) gives it those of a local worker.
 LOCAL_CONFIG = {
     "distributed.worker.multiprocessing-method": "fork",
+    "distributed.worker.preload": [__name__],
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
@@ -38,6 +42,16 @@ LOCAL_CONFIG = {
     "distributed.admin.system-monitor.interval": "5s",
     "distributed.scheduler.work-stealing": False,
 }
+
+
+def dask_setup(worker: Any) -> None:
+    """In a ``local:N`` worker as it starts (Dask's preload hook): ignore SIGINT, which a
+    Ctrl-C sends to the whole process group (the client decides and closes the cluster),
+    and die on SIGTERM, as the local workers do."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def local_workers(address: str) -> int | None:
