@@ -1,9 +1,10 @@
 """A Dask cluster as a campaign's pool: the same ``map`` / ``unordered`` as the local
 workers, so onset searches and tasks both fly on the cluster, not in the client.
 
-The cluster (``local:N``: a ``LocalCluster`` of N single-threaded processes; else the
-address of a running scheduler) is reached on first use, so a campaign with nothing
-left to fly starts none, and closed with the pool.
+The cluster (``local:N``: a ``LocalCluster`` of N single-threaded worker processes forked
+from this one, configured by ``LOCAL_CONFIG``; else the address of a running scheduler)
+is reached on first use, so a campaign with nothing left to fly starts none, and closed
+with the pool.
 """
 
 from __future__ import annotations
@@ -16,6 +17,41 @@ from harness.core.errors import UserError
 
 DASK_SCHEMES = ("tcp", "tls", "ws", "wss")  # a scheduler another process can reach
 DASK_CONNECT_S = 30.0  # generous: a loaded machine is slow to accept
+# How a ``local:N`` cluster runs; none of it changes a result, and a scheduler given by
+# address keeps its own configuration. Measured on paper_stage1 (2 workers, 2 cores):
+# - workers forked from this process, like the local ones (Dask's default spawns fresh
+#   interpreters: each imports Dask and the harness again, ~1.5 s of CPU, then pays the
+#   interpreter's full teardown when the cluster closes, 2.6 s of the close here);
+# - glibc's default heap: Dask sets MALLOC_TRIM_THRESHOLD_ for a spawned worker, which
+#   sends every array over 128 kB to a fresh mmap, and a batch's large temporaries then
+#   page-fault 10-20x more (+30-40 % CPU per task);
+# - no statistical profiler (it samples the task's stack every 10 ms for a dashboard that
+#   is off), and the event loops' periodic checks slowed down (the 20 ms loop tick, the
+#   100 ms memory polls, the 500 ms system monitor, work stealing every 100 ms, which
+#   single-threaded workers taking one queued task at a time never need): together 1.35 s
+#   -> 0.44 s of this process's CPU over the campaign, and about 1 s less in each worker.
+# A forked worker starts with this process's signal handlers; ``dask_setup`` (run in each
+# worker as it starts, a Dask preload) gives it those of a local worker.
+LOCAL_CONFIG = {
+    "distributed.worker.multiprocessing-method": "fork",
+    "distributed.worker.preload": [__name__],
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "5s",
+    "distributed.scheduler.work-stealing": False,
+}
+
+
+def dask_setup(worker: Any) -> None:
+    """In a ``local:N`` worker as it starts (Dask's preload hook): ignore SIGINT, which a
+    Ctrl-C sends to the whole process group (the client decides and closes the cluster),
+    and die on SIGTERM, as the local workers do."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def local_workers(address: str) -> int | None:
@@ -72,11 +108,13 @@ class DaskPool:
     def _connect(self) -> Any:
         if self._client is not None:
             return self._client
+        import dask
         from dask.distributed import Client, LocalCluster
 
         if self.n_local is not None:
-            self._cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
-                                         processes=True, dashboard_address=None)  # fmt: skip
+            with dask.config.set(LOCAL_CONFIG):  # read as the nannies start their workers
+                self._cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
+                                             processes=True, dashboard_address=None)  # fmt: skip
             self._client = Client(self._cluster)
         else:
             try:
