@@ -29,12 +29,11 @@ test: $(STAMP) browser
 	$(BIN)/lint-imports
 	$(BIN)/mypy
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
-	HARNESS_REQUIRE_BROWSER=1 $(BIN)/python -m pytest -n 2 --dist loadfile -m "not slow" \
-		--harness-workers 1
+	HARNESS_REQUIRE_BROWSER=1 $(BIN)/python -m pytest -n 2 --dist loadfile --harness-workers 1
 
-# The scenario checks marked `slow: true`: the six studies beyond the paper
-# (stage1_duration, _kstick, _qreading, _cmde_limits, _wide, _category2; ~5 min on 2 idle
-# cores). pytest's two workers each fly a campaign in-process (--harness-workers 1).
+# The scenario checks marked `slow: true` alone: the six studies beyond the paper
+# (stage1_duration, _kstick, _qreading, _cmde_limits, _wide, _category2; ~30 s on 2 idle
+# cores; make test runs them too). pytest's two workers each fly a campaign in-process.
 test-slow: $(STAMP)
 	$(BIN)/python -m pytest -n 2 --dist loadfile -m slow --harness-workers 1 campaigns/
 
