@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from harness.campaign.spec import RunSpec
     from harness.execution.execute import Progress
     from harness.execution.runner import Outcome
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
     from harness.scoring.rover import RoverScore, RoverThresholds
 
 __all__ = [
@@ -491,7 +491,7 @@ def criteria(
         ``crossover_rad_s`` rad/s, OLOP, describing-function cycles, ...). NaN where
         undefined.
     """
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
 
     if isinstance(system, Flight) or _is_spec(system):
         system = loop(system)

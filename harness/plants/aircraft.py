@@ -41,7 +41,7 @@ from pilots.base import DiscretePilot, PilotBlock, discretise
 from pilots.task import TaskSource
 
 if TYPE_CHECKING:  # the criteria load only when a loop is built
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop, VehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop, VehicleLoop
 
 _ROVER = RoverScorer(command="pilot_cmd", rate="q_rad_s")  # normalised command, rad/s
 AIRCRAFT_SCORERS = (
@@ -195,7 +195,7 @@ def aircraft_facts(
     task's steps and tracking limit, and the plant's own typed decisions ``plant``.
     ``airframe``: ``(model, u0_m_s)`` of the plant that flies when the loop is to use it
     instead of the run's ``aircraft:`` model (JSBSim's linearisation)."""
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop  # scipy.optimize
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
 
     vehicles: dict[tuple, VehicleLoop] = {}
     out = []
@@ -310,7 +310,7 @@ def vehicle_loop(
     gains: ``criteria_model`` is then ``plant_linear``; a JSBSim run without it has the
     reference model's loop (``reference``).
     """
-    from harness.scoring.criteria.pilot_vehicle import VehicleLoop
+    from harness.scoring.criteria.vehicle_loop import VehicleLoop
 
     design = design if design is not None else linear_design(spec)
     data = aircraft_data(spec.aircraft.model)
@@ -351,7 +351,7 @@ def pilot_vehicle_loop(
 ) -> PilotVehicleLoop:
     """The run's pilot-vehicle loop for the criteria (``harness.scoring.criteria``);
     ``airframe`` as ``vehicle_loop``."""
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
 
     return PilotVehicleLoop(vehicle_loop(spec, None, airframe), float(spec.pilot.gain))
 

@@ -31,7 +31,7 @@ from harness.scoring.scorer import RunFacts, Scorer, columns_of
 from harness.scoring.scorers import RoverScorer
 
 if TYPE_CHECKING:  # the criteria (scipy.optimize) load only when a loop is built
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
 
 BUILTIN = ("harness.plants.linear.kind", "harness.plants.jsbsim.kind", "harness.plants.piezo.kind")
 ENTRY_POINT_GROUP = "harness.plants"

@@ -23,7 +23,7 @@ from harness.scoring.columns import Column
 if TYPE_CHECKING:
     from harness.core.simulation import Record
     from harness.scoring.actuation import ActuatorLimits
-    from harness.scoring.criteria.pilot_vehicle import PilotVehicleLoop
+    from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop
 
 
 @dataclass(frozen=True)
