@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
+from harness.core.memo import Memo
 from harness.core.statespace import StateSpace
 from harness.scoring.criteria._resolvent import Resolvent
 
@@ -40,7 +41,7 @@ def _control_types() -> tuple[Any, Any] | None:
 _SS_ROUNDOFF = 1e-12  # state-space conversion only: coefficients at its roundoff level
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
 _GRID_POINTS = 64  # evaluations at this many points or more are grids, kept per system
-_GRIDS_KEPT = 4  # grids a system keeps its values on (the oldest dropped)
+_GRIDS_KEPT = 4  # grids a system keeps its values on (the least recently used dropped)
 
 
 @dataclass(frozen=True)
@@ -76,8 +77,8 @@ class Rational:
     den: np.ndarray
     ss: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
     factors: tuple[Rational, ...] = ()
-    _on_grid: dict[bytes, tuple[np.ndarray, np.ndarray]] = field(
-        default_factory=dict, compare=False, repr=False
+    _on_grid: Memo[tuple[np.ndarray, np.ndarray]] = field(
+        default_factory=lambda: Memo(_GRIDS_KEPT), compare=False, repr=False
     )
 
     def __call__(self, s: np.ndarray | complex) -> np.ndarray:
@@ -95,12 +96,7 @@ class Rational:
         s = np.asarray(s, dtype=complex)
         if s.size < _GRID_POINTS:
             return self._log10_abs_angle(s)
-        key = s.tobytes()
-        if key not in self._on_grid:
-            if len(self._on_grid) >= _GRIDS_KEPT:
-                self._on_grid.pop(next(iter(self._on_grid)))
-            self._on_grid[key] = self._log10_abs_angle(s)
-        return self._on_grid[key]
+        return self._on_grid.get(s.tobytes(), lambda: self._log10_abs_angle(s))
 
     def _log10_abs_angle(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ss is not None:

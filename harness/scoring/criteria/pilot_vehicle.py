@@ -92,8 +92,8 @@ def attitude_response(vehicle: VehicleLoop) -> Response:
     return Response(controlled_element(vehicle).negated())
 
 
-# What depends on the aircraft alone, kept across batches (``_memo.py``): a campaign's
-# pilots fly the same aircraft in batches of their own.
+# What depends on the aircraft alone, kept by value (``core/memo.py``): the runner puts
+# an aircraft's runs next to each other, but where a batch is cut they span two.
 _CONTROLLED: Memo[Rational] = Memo(1024)
 _ATTITUDE: Memo[dict[str, float | str]] = Memo(4096)
 
@@ -208,8 +208,8 @@ def loop_columns_batch(
 ) -> list[dict[str, float | str]]:
     """``loop_columns`` of many runs, each loop-dependent result once per distinct loop.
 
-    Runs sharing a ``vehicle`` share its results (``vehicle_columns``); runs sharing
-    ``theta_per_cmd`` share the attitude criteria. A loop with no answer (e.g. no pitch
+    Runs sharing a ``vehicle`` share its results (``vehicle_columns``); runs of one
+    aircraft (``attitude_key``, by value) share the attitude criteria. A loop with no answer (e.g. no pitch
     control, so no attitude response) gets NaN in every one of ``columns``.
     """
     groups: dict[int, list[int]] = {}

@@ -43,13 +43,7 @@ class ServoParts:
     def __init__(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
         self.a, self.b, self.c = a, b, c
         self.resolvent = Resolvent(a, b, c, np.zeros((2, 2)))
-        self.on_grid: dict[bytes, np.ndarray] = {}  # grid bytes -> (2, 2, F)
-
-    def keep(self, omega: np.ndarray, g: np.ndarray) -> None:
-        """Keep ``g`` ``(2, 2, F)``, the responses at grid ``omega`` (rad/s)."""
-        if len(self.on_grid) >= _GRIDS_KEPT:
-            self.on_grid.pop(next(iter(self.on_grid)))
-        self.on_grid[omega.tobytes()] = g
+        self.on_grid: Memo[np.ndarray] = Memo(_GRIDS_KEPT)  # grid bytes -> (2, 2, F)
 
 
 _GRIDS_KEPT = 2
@@ -120,10 +114,6 @@ class RateLoopStack:
         self.a = np.stack([r.a for r in responses])  # (V, n, n)
         self.b = np.stack([r.b for r in responses])  # (V, n, 2)
         self.c = np.stack([r.c for r in responses])  # (V, 2, n)
-        res = [r.resolvent for r in responses]
-        self.h = np.stack([r.h for r in res])
-        self.hb = np.stack([r.hb for r in res])
-        self.ch = np.stack([r.ch for r in res])
         self.pilot = (_padded([r.pilot[0] for r in responses]),
                       _padded([r.pilot[1] for r in responses]))  # fmt: skip
         self.pade = (_padded([r.pade[0] for r in responses]),
@@ -144,33 +134,33 @@ class RateLoopStack:
         (``hessenberg_solve`` over vehicles and frequencies at once)."""
         omega = np.asarray(omega, float)
         s = 1j * omega
-        n_veh, n = self.h.shape[:2]
-        g = np.empty((2, 2, n_veh, s.size), dtype=complex)
         key = omega.tobytes()
-        first: dict[int, int] = {}  # servo object -> the first vehicle that has it
+        got: dict[int, np.ndarray] = {}  # id of a ServoParts -> its G (2, 2, F)
         todo = []
-        for v, servo in enumerate(self.servos):
-            if key in servo.on_grid:
-                g[:, :, v] = servo.on_grid[key]
-            elif first.setdefault(id(servo), v) == v:
-                todo.append(v)
+        for servo in {id(servo): servo for servo in self.servos}.values():
+            kept = servo.on_grid.find(key)
+            if kept is None:
+                todo.append(servo)
+            else:
+                got[id(servo)] = kept
+        n = self.a.shape[1]
         chunk = max(1, _CHUNK_ELEMENTS // max(1, n * n * s.size))
         for lo in range(0, len(todo), chunk):
-            part = np.array(todo[lo : lo + chunk])
-            k = part.size
+            part = todo[lo : lo + chunk]
+            k = len(part)
+            h = np.stack([servo.resolvent.h for servo in part], axis=-1)  # (n, n, k)
             m = np.empty((n, n, k, s.size), dtype=complex)
-            m[...] = -np.moveaxis(self.h[part], 0, -1)[..., None]
+            m[...] = -h[..., None]
             m[np.arange(n), np.arange(n)] += s
             x = np.empty((n, 2, k, s.size), dtype=complex)
-            x[...] = np.moveaxis(self.hb[part], 0, -1)[..., None]
+            x[...] = np.stack([servo.resolvent.hb for servo in part], axis=-1)[..., None]
             y = hessenberg_solve(m.reshape(n, n, -1), x.reshape(n, 2, -1))
             y = np.moveaxis(y.reshape(n, 2, k, s.size), (2, 3), (0, 1))  # (k, F, n, 2)
-            g[:, :, part] = np.moveaxis(self.ch[part, None] @ y, (2, 3), (0, 1))
-            for v in part:
-                self.servos[v].keep(omega, g[:, :, v].copy())
-        for v, servo in enumerate(self.servos):
-            if first.get(id(servo), v) != v:
-                g[:, :, v] = g[:, :, first[id(servo)]]
+            ch = np.stack([servo.resolvent.ch for servo in part])  # (k, 2, n)
+            g_part = np.moveaxis(ch[:, None] @ y, (2, 3), (0, 1))  # (2, 2, k, F)
+            for i, servo in enumerate(part):
+                got[id(servo)] = servo.on_grid.put(key, g_part[:, :, i].copy())
+        g = np.stack([got[id(servo)] for servo in self.servos], axis=2)
         return g, self._pilot_paths_grid(s)
 
     def _pilot_paths_grid(self, s: np.ndarray) -> np.ndarray:
