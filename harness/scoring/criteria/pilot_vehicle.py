@@ -209,8 +209,9 @@ def loop_columns_batch(
     """``loop_columns`` of many runs, each loop-dependent result once per distinct loop.
 
     Runs sharing a ``vehicle`` share its results (``vehicle_columns``); runs of one
-    aircraft (``attitude_key``, by value) share the attitude criteria. A loop with no answer (e.g. no pitch
-    control, so no attitude response) gets NaN in every one of ``columns``.
+    aircraft (``attitude_key``, by value) share the attitude criteria. A loop with no
+    answer (e.g. no pitch control, so no attitude response) gets NaN in every one of
+    ``columns``.
     """
     groups: dict[int, list[int]] = {}
     for i, loop in enumerate(loops):
