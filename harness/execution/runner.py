@@ -103,13 +103,12 @@ def batches(specs: list[RunSpec], max_batch: int = MAX_BATCH) -> Iterator[list[i
             yield members[start : start + max_batch]
 
 
-# What runs of one linear loop may differ in: the loop-dependent criteria are computed
-# once per loop in a batch, so a campaign's onset and severe runs of an aircraft should
-# share one; and what the runs of one aircraft may differ in (its pilots): what depends
-# on the aircraft alone is computed once for them.
-_NOT_THE_LOOP: Any = {"name": True, "scenario": True, "seed": True,
-                      "pilot": {"gain", "gain_onset_factor", "gain_kcrit_factor"}}  # fmt: skip
+# What runs of one aircraft may differ in (their pilots), and what runs of one linear
+# loop may differ in (the pilot's gain): the criteria compute what depends on the
+# aircraft once for its runs and the loop's results once per loop in a batch, so a
+# campaign's runs of an aircraft should share one batch.
 _NOT_THE_AIRCRAFT: Any = {"name": True, "scenario": True, "seed": True, "pilot": True}
+_GAINS = frozenset({"gain", "gain_onset_factor", "gain_kcrit_factor"})
 
 
 def loop_mates_together(specs: list[RunSpec], members: list[int]) -> list[int]:
@@ -120,10 +119,10 @@ def loop_mates_together(specs: list[RunSpec], members: list[int]) -> list[int]:
     not depend on its batch-mates."""
     if len(members) <= 1:
         return members
-    aircraft: dict[str, dict[str, list[int]]] = {}
+    aircraft: dict[str, dict[tuple, list[int]]] = {}
     for i in members:
         family = aircraft.setdefault(specs[i].model_dump_json(exclude=_NOT_THE_AIRCRAFT), {})
-        family.setdefault(specs[i].model_dump_json(exclude=_NOT_THE_LOOP), []).append(i)
+        family.setdefault(specs[i].pilot.key(exclude=_GAINS), []).append(i)  # one loop
     return [i for family in aircraft.values() for mates in family.values() for i in mates]
 
 

@@ -67,9 +67,9 @@ class ResultsStore:
     def __init__(self, out: str | Path, campaign: str | None = None, fresh: bool = False):
         self.out = Path(out)
         self.path = self.out / DB_NAME
-        # tables built from the store as it was at a stamp (``_stamp``): an export and the
-        # campaign's results after it decode the rows once
-        self._frames: dict[tuple[str, bool], Any] = {}
+        # the tables built from the store as it is (its ``_stamp``), all rows and current
+        # ones: an export and the campaign's results after it decode the rows once
+        self._frames: tuple[str, dict[bool, Any]] = ("", {})
         self._lock: int | None = None
         writer = campaign is not None
         existing = self.path.exists()
@@ -189,15 +189,16 @@ class ResultsStore:
         import pandas as pd
 
         stamp = self._stamp()
-        kept = self._frames.get((stamp, current))
-        if kept is None:
+        if self._frames[0] != stamp:
+            self._frames = (stamp, {})  # the store changed: what was built is stale
+        built = self._frames[1]
+        if current not in built:
             rows = self.rows(current)
-            kept = pd.DataFrame(rows)
+            built[current] = pd.DataFrame(rows)
             order = set(self.meta("order", list[str]) or ())
             if not current and all(row["run_id"] in order for row in rows):
-                self._frames[(stamp, True)] = kept  # every stored run is current
-            self._frames[(stamp, current)] = kept
-        return kept.copy()  # the caller's to change
+                built[True] = built[False]  # every stored run is current
+        return built[current].copy()  # the caller's to change
 
     def export(self, order: list[str] | None = None) -> bool:
         """Write ``results.parquet`` and ``results.csv`` (atomically), unless they are
