@@ -35,6 +35,7 @@ from pydantic import Field, field_validator
 
 from harness.control.lqr import LQRConfig, Servo, design_servo
 from harness.core.simulation import Block, Inputs
+from harness.core.statespace import zoh_matrices
 from harness.plants.linear.model import LinearModel
 
 STATE_NAMES = ("du", "w", "q", "theta", "z")
@@ -169,17 +170,6 @@ def _per_state(v: float | list[float]) -> np.ndarray:
     return np.full(5, float(v)) if isinstance(v, float | int) else np.asarray(v, dtype=float)
 
 
-def zoh(A: np.ndarray, B: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discretisation of ``x' = A x + B u`` with ``u`` held over ``dt_s``."""
-    n, m = B.shape
-    M = np.zeros((n + m, n + m))
-    M[:n, :n], M[:n, n:] = A, B
-    import scipy.linalg
-
-    E = scipy.linalg.expm(M * dt_s)
-    return E[:n, :n], E[:n, n:]
-
-
 def design_mmrac(model: LinearModel, config: MMRACConfig, dt_s: float) -> MMRACDesign:
     """LQR reference model, Lyapunov ``P``, λ and the discretised reference model."""
     servo = design_servo(model, config)
@@ -188,7 +178,9 @@ def design_mmrac(model: LinearModel, config: MMRACConfig, dt_s: float) -> MMRACD
     mask = np.array([s in config.adapt_states for s in STATE_NAMES], dtype=float)
     gamma_x = _per_state(config.gamma_x) * mask
     lam = choose_lambda(config, gamma_x, P)
-    Ad, Bd = zoh(servo.A_m - lam * np.eye(5), np.column_stack([servo.B_m, lam * np.eye(5)]), dt_s)
+    Ad, Bd = zoh_matrices(
+        servo.A_m - lam * np.eye(5), np.column_stack([servo.B_m, lam * np.eye(5)]), dt_s
+    )
     return MMRACDesign(
         servo=servo,
         P=P,

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from harness.core.memo import Memo, frozen_array
+from harness.core.memo import Memo, arrays_key, frozen_array
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,13 +109,21 @@ def zoh(model: StateSpace, dt_s: float) -> StateSpace:
     The discrete A and B depend on the continuous A, B and ``dt_s`` alone: they are
     remembered by their exact values (``_EXPM``), so the pilots of an onset search, which
     differ only in gain (C and D), share one exponential. They are read-only."""
-    n = model.nstates
-    key = (model.A.shape, model.B.shape, model.A.tobytes(), model.B.tobytes(), float(dt_s))
-    ms = _EXPM.get(key, lambda: _zoh_rows(model.A, model.B, dt_s))
-    return StateSpace(ms[:, :n], ms[:, n:], model.C, model.D)
+    ad, bd = zoh_matrices(model.A, model.B, dt_s)
+    return StateSpace(ad, bd, model.C, model.D)
 
 
-_EXPM: Memo[np.ndarray] = Memo(256)  # distinct (A, B, dt) of a process: a few pilot models
+def zoh_matrices(a: np.ndarray, b: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(Ad, Bd)`` of ``x' = A x + B u`` with ``u`` held over ``dt_s`` (``b`` ``(n, m)``),
+    each distinct ``(A, B, dt_s)`` computed once per process; read-only."""
+    n = a.shape[0]
+    key = (*arrays_key(a, b), float(dt_s))
+    ms = _EXPM.get(key, lambda: _zoh_rows(a, b, dt_s))
+    return ms[:, :n], ms[:, n:]
+
+
+# distinct (A, B, dt) of a process: a few pilot models, an aircraft's plant per design
+_EXPM: Memo[np.ndarray] = Memo(4096)
 
 
 def _zoh_rows(a: np.ndarray, b: np.ndarray, dt_s: float) -> np.ndarray:

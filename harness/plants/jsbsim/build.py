@@ -18,8 +18,9 @@ import numpy as np
 
 from harness.control.actuator import Actuator, ActuatorConfig
 from harness.control.lqr import Servo, ServoBlock
-from harness.control.mmrac import ActuatorModel, MMRACBlock, MMRACConfig, design_mmrac, zoh
+from harness.control.mmrac import ActuatorModel, MMRACBlock, MMRACConfig, design_mmrac
 from harness.core.simulation import Block, Record, Simulation
+from harness.core.statespace import zoh_matrices
 from harness.plants.aircraft import LinearDesign, aircraft_facts, linear_design, pilot_blocks
 from harness.plants.jsbsim.fcs import elevator_map
 from harness.plants.jsbsim.linearise import plant_linear_model
@@ -132,7 +133,7 @@ def unmodified_theta_rad(servo: Servo, record: Record) -> np.ndarray:
     """θ_rm (rad) of the unmodified reference model ``x' = A_m x + B_m r`` (no λ term),
     exact ZOH at the run's step, driven by the run's recorded pitch command ``r`` and
     aligned with the record (θ_rm at tick k is the state before r_k acts)."""
-    ad, bd = zoh(servo.A_m, servo.B_m[:, None], record.dt_s)
+    ad, bd = zoh_matrices(servo.A_m, servo.B_m[:, None], record.dt_s)
     r = record.signal("pitch_cmd_rad")
     x = np.zeros(5)
     theta = np.empty(r.size)

@@ -7,30 +7,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from harness.core.kernels import state_space_step
-from harness.core.memo import Memo, frozen_array
 from harness.core.simulation import Block, Inputs
+from harness.core.statespace import zoh_matrices
 from harness.plants.linear.model import STATE_NAMES, LinearModel
 
 
 def zoh(A: np.ndarray, B: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of ``x' = A x + B u`` (single input), each
-    distinct ``(A, B, dt_s)`` computed once per process (read-only arrays): the batches
-    of a campaign fly the same aircraft with other pilots."""
-    key = (A.shape, A.tobytes(), B.tobytes(), float(dt_s))
-    return _ZOH.get(key, lambda: _zoh(A, B, dt_s))
-
-
-_ZOH: Memo[tuple[np.ndarray, np.ndarray]] = Memo(4096)  # as aircraft.DESIGNS_KEPT
-
-
-def _zoh(A: np.ndarray, B: np.ndarray, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
-    m = A.shape[0]
-    M = np.zeros((m + 1, m + 1))
-    M[:m, :m], M[:m, m] = A, B
-    from scipy.linalg import expm  # scipy only when a plant is built
-
-    E = expm(M * dt_s)
-    return frozen_array(E[:m, :m]), frozen_array(E[:m, m])
+    """Exact zero-order-hold discretisation of ``x' = A x + B u`` (single input; B and
+    Bd 1-D): ``core.statespace.zoh_matrices``, once per distinct aircraft and step in a
+    process (read-only arrays), as the batches of a campaign fly it with other pilots."""
+    ad, bd = zoh_matrices(A, B[:, None], dt_s)
+    return ad, bd[:, 0]
 
 
 @dataclass
