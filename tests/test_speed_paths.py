@@ -43,7 +43,7 @@ def test_harness_run_imports_neither_python_control_nor_matplotlib(tmp_path):
 @pytest.mark.parametrize("n_inputs", [1, 2])
 def test_resolvent_equals_a_product_of_lags_in_any_basis(n_inputs):
     """Six first-order lags in series, ``prod a_i / (s + a_i)``, hidden in a dense basis
-    (an orthogonal similarity): the Hessenberg solve gives the product at 2000
+    (an orthogonal similarity): the Schur back substitution gives the product at 2000
     frequencies over six decades, and the dense path at a few, to 1e-12 of the peak
     gain (a backward-stable solve: the 1e-16 values of the roll-off at 1000 rad/s carry
     roundoff of the peak's size, as a dense LU's do)."""

@@ -1,18 +1,18 @@
 """Frequency responses ``C (sI - A)^-1 B + D`` of one state-space model at many ``s``.
 
-``A`` is reduced once to upper Hessenberg form ``H = Q^T A Q`` (orthogonal Q, scipy's
-LAPACK ``gehrd``), so each frequency costs one Hessenberg solve: Gaussian elimination
-with partial pivoting between neighbouring rows (the only rows with a non-zero below the
-diagonal), vectorised over the frequencies. The same backward-stable solve as a dense
-LU of ``sI - A``, in O(n²) per frequency instead of O(n³) and without a LAPACK call per
-frequency. Few frequencies at once (root refinement) take the dense batched solve,
-which is cheaper there than the n steps of the vectorised elimination.
+``A`` is reduced once to complex Schur form ``T = U^H A U`` (unitary U, upper triangular
+T, scipy's LAPACK ``gees``), so each frequency costs one back substitution with
+``sI - T``: n divisions and one row of products per state, vectorised over the
+frequencies, without pivoting (a triangular solve needs none) and without a LAPACK call
+per frequency. A unitary similarity and a triangular solve are both backward stable,
+as a dense LU of ``sI - A`` is. Few frequencies at once (root refinement) take numpy's
+batched dense solve, which is cheaper there.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import hessenberg
+from scipy.linalg import schur
 
 _DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
@@ -34,8 +34,8 @@ class Resolvent:
         self.c = np.asarray(c, dtype=float)
         self.d = np.asarray(d, dtype=float)
         if self.n:
-            h, q = hessenberg(a, calc_q=True)
-            self.h, self.hb, self.ch = np.asarray(h), q.T @ self.b, self.c @ q
+            t, u = schur(a, output="complex")
+            self.t, self.ub, self.cu = np.asarray(t), u.conj().T @ self.b, self.c @ u
 
     def values(self, s: np.ndarray) -> np.ndarray:
         """Responses at each complex ``s`` (1-D): shape ``(len(s), p, m)``."""
@@ -46,39 +46,17 @@ class Resolvent:
             m = s[:, None, None] * np.eye(self.n) - self.a
             x = np.linalg.solve(m, np.broadcast_to(self.b, (s.size, *self.b.shape)))
             return self.c @ x + self.d
-        return self.ch @ self._solve(s) + self.d
-
-    def _solve(self, s: np.ndarray) -> np.ndarray:
-        """``(sI - H)^-1 hb`` for each ``s``: shape ``(len(s), n, m)``."""
-        m = np.empty((self.n, self.n, s.size), dtype=complex)
-        m[...] = -self.h[:, :, None]
-        m[np.arange(self.n), np.arange(self.n)] += s
-        x = np.empty((self.n, self.hb.shape[1], s.size), dtype=complex)
-        x[...] = self.hb[:, :, None]
-        return np.moveaxis(hessenberg_solve(m, x), 2, 0)
+        y = np.tensordot(self.cu, triangular_solve(self.t, self.ub, s), axes=(1, 0))
+        return np.moveaxis(y, 2, 0) + self.d  # (p, m, F) -> (F, p, m)
 
 
-def hessenberg_solve(m: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Solve ``m[:, :, k] y = x[:, :, k]`` for every k, each ``m[:, :, k]`` upper
-    Hessenberg; ``m`` ``(n, n, K)`` and ``x`` ``(n, p, K)`` are overwritten, the result
-    (``x``) is returned.
-
-    The systems run along the last axis (frequencies, or vehicles and frequencies), so
-    every row operation is one contiguous vector operation over all of them."""
-    n = m.shape[0]
-    for j in range(n - 1):
-        # partial pivoting: rows j and j+1 are the only candidates in column j
-        swap = np.abs(m[j + 1, j]) > np.abs(m[j, j])
-        if swap.any():
-            upper, lower = m[j, j:], m[j + 1, j:]
-            m[j, j:], m[j + 1, j:] = np.where(swap, lower, upper), np.where(swap, upper, lower)
-            xu, xl = x[j], x[j + 1]
-            x[j], x[j + 1] = np.where(swap, xl, xu), np.where(swap, xu, xl)
-        factor = m[j + 1, j] / m[j, j]
-        m[j + 1, j:] -= factor * m[j, j:]
-        x[j + 1] -= factor * x[j]
-    for i in range(n - 1, -1, -1):  # back substitution
-        if i < n - 1:
-            x[i] -= np.einsum("kf,kmf->mf", m[i, i + 1 :], x[i + 1 :])
-        x[i] /= m[i, i]
+def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """``(sI - t)^-1 rhs`` for each ``s`` (1-D), ``t`` ``(n, n)`` upper triangular,
+    ``rhs`` ``(n, m)``: shape ``(n, m, len(s))``, by back substitution over the states,
+    every step one vector operation over the frequencies."""
+    n, m = rhs.shape
+    x = np.empty((n, m, s.size), dtype=complex)
+    for i in range(n - 1, -1, -1):
+        acc = rhs[i][:, None] + np.tensordot(t[i, i + 1 :], x[i + 1 :], axes=(0, 0))
+        x[i] = acc / (s - t[i, i])
     return x

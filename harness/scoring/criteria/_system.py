@@ -109,7 +109,7 @@ class Rational:
 
     @cached_property
     def resolvent(self) -> Resolvent:
-        """The realization's values at many frequencies (one Hessenberg reduction)."""
+        """The realization's values at many frequencies (one Schur reduction)."""
         if self.ss is None:
             raise ValueError("a Rational without a realization has no resolvent")
         return Resolvent(*self.ss)

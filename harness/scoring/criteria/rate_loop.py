@@ -21,7 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
-from harness.scoring.criteria._resolvent import Resolvent, hessenberg_solve
+from harness.scoring.criteria._resolvent import Resolvent
 from harness.scoring.criteria._system import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
 
@@ -130,8 +130,7 @@ class RateLoopStack:
     def parts_grid(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of every vehicle at the grid ``omega`` (rad/s): G ``(2, 2, V, F)``
         (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)``. G of each distinct aircraft
-        once (``ServoParts``), those not yet known in chunks of a few tens of MB
-        (``hessenberg_solve`` over vehicles and frequencies at once)."""
+        once (``ServoParts``, its ``Resolvent``)."""
         omega = np.asarray(omega, float)
         s = 1j * omega
         key = omega.tobytes()
@@ -143,23 +142,9 @@ class RateLoopStack:
                 todo.append(servo)
             else:
                 got[id(servo)] = kept
-        n = self.a.shape[1]
-        chunk = max(1, _CHUNK_ELEMENTS // max(1, n * n * s.size))
-        for lo in range(0, len(todo), chunk):
-            part = todo[lo : lo + chunk]
-            k = len(part)
-            h = np.stack([servo.resolvent.h for servo in part], axis=-1)  # (n, n, k)
-            m = np.empty((n, n, k, s.size), dtype=complex)
-            m[...] = -h[..., None]
-            m[np.arange(n), np.arange(n)] += s
-            x = np.empty((n, 2, k, s.size), dtype=complex)
-            x[...] = np.stack([servo.resolvent.hb for servo in part], axis=-1)[..., None]
-            y = hessenberg_solve(m.reshape(n, n, -1), x.reshape(n, 2, -1))
-            y = np.moveaxis(y.reshape(n, 2, k, s.size), (2, 3), (0, 1))  # (k, F, n, 2)
-            ch = np.stack([servo.resolvent.ch for servo in part])  # (k, 2, n)
-            g_part = np.moveaxis(ch[:, None] @ y, (2, 3), (0, 1))  # (2, 2, k, F)
-            for i, servo in enumerate(part):
-                got[id(servo)] = servo.on_grid.put(key, g_part[:, :, i].copy())
+        for servo in todo:
+            g_servo = np.moveaxis(servo.resolvent.values(s), 0, -1)  # (2, 2, F)
+            got[id(servo)] = servo.on_grid.put(key, g_servo)
         g = np.stack([got[id(servo)] for servo in self.servos], axis=2)
         return g, self._pilot_paths_grid(s)
 
@@ -194,9 +179,6 @@ class RateLoopStack:
         """``(L, F)`` of vehicle ``member[i]`` at gain ``gains[i]`` and ``omega[i]``."""
         g, p = self.parts_at(member, omega)
         return _closed(g, p, np.asarray(gains, float))
-
-
-_CHUNK_ELEMENTS = 2_000_000  # complex entries of one chunk's elimination (32 MB)
 
 
 def _closed(g: np.ndarray, p: np.ndarray, gains: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
