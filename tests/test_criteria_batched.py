@@ -1,4 +1,4 @@
-"""Criteria of many loops at once (``_stacked.py``, ``loop_analysis_many``,
+"""Criteria of many loops at once (``_stacked.py``, ``loop_batch.loop_analysis_many``,
 ``olop_vehicles``) against each loop alone and against closed forms."""
 
 from __future__ import annotations
@@ -11,7 +11,11 @@ import pytest
 from harness.core.statespace import StateSpace, pade, tf2ss
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Response, as_rational
-from harness.scoring.criteria.loop import loop_analysis, loop_analysis_many
+from harness.scoring.criteria.attitude_batch import attitude_criteria_many
+from harness.scoring.criteria.bandwidth import bandwidth_of
+from harness.scoring.criteria.gibson import phase_rate_of
+from harness.scoring.criteria.loop import loop_analysis
+from harness.scoring.criteria.loop_batch import loop_analysis_many
 from harness.scoring.criteria.rate_loop import RateLoopResponse, olop_gains, olop_vehicles
 
 DELAYS_S = (0.1, 0.2, 0.35)
@@ -37,22 +41,34 @@ def test_many_loops_at_once_give_the_closed_form_k_crit_and_phase_margin() -> No
 
 
 def test_many_loops_at_once_equal_each_loop_alone() -> None:
-    """Different state dimensions and a polynomial loop in one call: each result equals
-    ``loop_analysis`` of that loop alone."""
+    """Different state dimensions, a polynomial loop, loops sharing one aircraft and one
+    pilot, and a lightly damped aircraft and pilot (grids of their own, so several grid
+    groups) in one call, with and without a given range: each result equals
+    ``loop_analysis`` of that loop alone (its own ``Response``) to the roots' tolerance
+    (1e-12 of ω; the phase margin's slope near the lightly damped pair carries it to
+    ~1e-10)."""
     second = tf2ss(np.array([-2.0, -1.0]), np.array([1.0, 1.4, 1.0, 0.0]))
+    light = tf2ss(np.array([-4.0, -4.0]), np.array([1.0, 0.04, 4.0, 0.0]))  # ζ = 0.01
     loops = [
         (_integrator(), [1.0], [1.0], 0.2),
         (second, [1.0, 1.0], [0.2, 1.0], 0.25),
         (([-1.0], [1.0, 0.8, 0.0]), [1.0], [1.0], 0.3),
+        (second, [1.0], [1.0], 0.25),
+        (light, [1.0, 1.0], [0.2, 1.0], 0.3),
+        (second, [1.0], [1.0, 0.06, 9.0], 0.2),  # a lightly damped pilot
+        (light, [1.0], [1.0], 0.1),
     ]
-    gains = [[1.0], [0.7, 1.3], [0.4]]
-    results = loop_analysis_many(loops, gains)
-    for (yc, num, den, tau), ks, rows in zip(loops, gains, results, strict=True):
-        for k, r in zip(ks, rows, strict=True):
-            alone = loop_analysis(yc, num, den, k, tau).as_dict()
-            for name, value in r.as_dict().items():
-                np.testing.assert_allclose(value, alone[name], rtol=1e-12, err_msg=name)
-    assert all(math.isfinite(rows[0].k_crit) for rows in results)
+    gains = [[1.0], [0.7, 1.3], [0.4], [0.2, 5.0], [0.05, 0.3], [2.0], [0.01, 0.2]]
+    for omega_range in (None, (1e-3, 1e2)):
+        results = loop_analysis_many(loops, gains, omega_range_rad_s=omega_range)
+        for (yc, num, den, tau), ks, rows in zip(loops, gains, results, strict=True):
+            for k, r in zip(ks, rows, strict=True):
+                alone = loop_analysis(yc, num, den, k, tau, omega_range_rad_s=omega_range)
+                for name, value in r.as_dict().items():
+                    np.testing.assert_allclose(value, alone.as_dict()[name], rtol=1e-9,
+                                               atol=1e-12, err_msg=name)  # fmt: skip
+        assert all(math.isfinite(rows[0].k_crit) for rows in results)
+        assert sum(math.isfinite(r.crossover_rad_s) for rows in results for r in rows) >= 8
 
 
 def test_joint_phase_crossings_equal_each_response_alone() -> None:
@@ -108,3 +124,30 @@ def test_onsets_of_many_vehicles_at_once_equal_each_vehicle_alone() -> None:
             for name, value in a.as_dict().items():
                 np.testing.assert_allclose(value, b.as_dict()[name], rtol=1e-12, err_msg=name)
     assert any(math.isfinite(r.olop_frequency_rad_s) for rows in joint for r in rows)
+
+
+def test_attitude_criteria_of_many_responses_equal_each_response_alone() -> None:
+    """``attitude_criteria_many`` over state-space responses of two sizes, a polynomial
+    one and one without a -180° crossing, under both response types and band edges:
+    each bandwidth and phase rate equals ``bandwidth_of`` and ``phase_rate_of`` of that
+    response alone (the reasons too)."""
+    sp = ([-1.0, -2.0], [1.0, 1.4, 4.0, 0.0])  # -θ/p: nose-up per nose-up command
+    lagged = np.polymul(sp[1], [0.05, 1.0])
+    systems = [
+        tf2ss(np.array(sp[0]) * -1.0, np.array(sp[1])),
+        tf2ss(-np.array(sp[0]), lagged),
+        ([2.0, 1.0], list(np.polymul(lagged, [0.1, 1.0]))),
+        ([1.0], [1.0, 0.0]),  # an integrator: no -180 deg crossing
+    ]
+    settings = [("A", "rate", "IV", 0.0), ("C", "attitude", "I", 0.5),
+                ("A", "rate", "IV", 0.3), ("B", "rate", "II", 0.0)]  # fmt: skip
+    responses = [Response(as_rational(system)) for system in systems]
+    found = attitude_criteria_many(ResponseStack(responses), settings)
+    for system, setting, (bw, rate) in zip(systems, settings, found, strict=True):
+        alone = Response(as_rational(system))
+        want_bw, want_rate = bandwidth_of(alone, *setting), phase_rate_of(alone, setting[3])
+        assert bw.reason == want_bw.reason
+        for got, want in ((bw.as_dict(), want_bw.as_dict()), (rate.as_dict(), want_rate.as_dict())):
+            for name, value in got.items():
+                np.testing.assert_allclose(value, want[name], rtol=1e-12, err_msg=name)
+    assert [math.isfinite(bw.omega_180_rad_s) for bw, _ in found] == [True, True, True, False]

@@ -46,7 +46,8 @@ class Resolvent:
             m = s[:, None, None] * np.eye(self.n) - self.a
             x = np.linalg.solve(m, np.broadcast_to(self.b, (s.size, *self.b.shape)))
             return self.c @ x + self.d
-        y = np.tensordot(self.cu, triangular_solve(self.t, self.ub, s), axes=(1, 0))
+        x = triangular_solve(self.t, self.ub, s).reshape(self.n, -1)
+        y = (self.cu @ x).reshape(self.c.shape[0], self.b.shape[1], s.size)
         return np.moveaxis(y, 2, 0) + self.d  # (p, m, F) -> (F, p, m)
 
 
@@ -56,7 +57,35 @@ def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarra
     every step one vector operation over the frequencies."""
     n, m = rhs.shape
     x = np.empty((n, m, s.size), dtype=complex)
+    flat = x.reshape(n, m * s.size)  # a view: row i's products with the rows below
     for i in range(n - 1, -1, -1):
-        acc = rhs[i][:, None] + np.tensordot(t[i, i + 1 :], x[i + 1 :], axes=(0, 0))
+        acc = (t[i, i + 1 :] @ flat[i + 1 :]).reshape(m, s.size) + rhs[i][:, None]
         x[i] = acc / (s - t[i, i])
     return x
+
+
+class ResolventStack:
+    """The SISO values of many ``Resolvent`` objects of one state dimension n >= 1 at
+    ``(member, s)`` pairs: the same back substitution with ``sI - T``, vectorised over
+    the pairs (each pair its own system's Schur form), for root refinements.
+
+    Parameters
+    ----------
+    resolvents : sequence of Resolvent
+        Single-input single-output, all with the same ``n >= 1``.
+    """
+
+    def __init__(self, resolvents: list[Resolvent]) -> None:
+        self.t = np.stack([r.t for r in resolvents])  # (V, n, n)
+        self.ub = np.stack([r.ub[:, 0] for r in resolvents])  # (V, n)
+        self.cu = np.stack([r.cu[0] for r in resolvents])  # (V, n)
+        self.d = np.array([r.d[0, 0] for r in resolvents])
+
+    def values(self, member: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """``C (s_i I - A)^-1 B + D`` of system ``member[i]`` at ``s[i]`` (complex)."""
+        t, n = self.t[member], self.t.shape[1]
+        x = np.empty((member.size, n), dtype=complex)
+        for i in range(n - 1, -1, -1):
+            acc = self.ub[member, i] + np.einsum("rj,rj->r", t[:, i, i + 1 :], x[:, i + 1 :])
+            x[:, i] = acc / (s - t[:, i, i])
+        return np.einsum("rj,rj->r", self.cu[member], x) + self.d[member]

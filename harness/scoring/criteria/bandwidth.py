@@ -153,8 +153,13 @@ def phase_delay_s(response: Response, omega_180_rad_s: float) -> float:
     """``τ_p = -(φ(2ω180) + 180°) / (2ω180)`` with φ converted to rad (s)."""
     if not np.isfinite(omega_180_rad_s):
         return float("nan")
+    return phase_delay_of(response.phase_deg(2.0 * omega_180_rad_s), omega_180_rad_s)
+
+
+def phase_delay_of(phase_2w180_deg: float, omega_180_rad_s: float) -> float:
+    """``τ_p`` (s) from the phase at ``2 ω180`` (deg)."""
     w2 = 2.0 * omega_180_rad_s
-    return float(-np.deg2rad(response.phase_deg(w2) + 180.0) / w2)
+    return float(-np.deg2rad(phase_2w180_deg + 180.0) / w2)
 
 
 def bandwidth(
@@ -202,26 +207,56 @@ def bandwidth_of(
     band_lo_rad_s: float = 0.0,
 ) -> BandwidthResult:
     """``bandwidth`` of an attitude response already computed (parameters as there)."""
+    lo = check_band(category, response_type, aircraft_class, band_lo_rad_s)
+    w180s = [w for w in resp.phase_crossings(-180.0) if w >= lo]
+    w135s = [w for w in resp.phase_crossings(-135.0) if w >= lo]
+    g180 = resp.gain_db(w180s[0]) if w180s else float("nan")
+    gains = resp.gain_crossings(g180 + 6.0) if w180s else []
+    tau_p = phase_delay_s(resp, w180s[0] if w180s else float("nan"))
+    band = (float(resp.omega[0]), float(resp.omega[-1]))
+    return bandwidth_result(band, category, response_type, aircraft_class, lo,
+                            (w180s, w135s, gains), g180, tau_p)  # fmt: skip
+
+
+def check_band(
+    category: str, response_type: str, aircraft_class: str, band_lo_rad_s: float
+) -> float:
+    """The band's lower edge (rad/s) once the criterion's settings are checked."""
     _check(response_type, RESPONSE_TYPES, "response_type")
-    no_level = level_defined(category, aircraft_class)
+    level_defined(category, aircraft_class)
     lo = float(band_lo_rad_s)
     if not (np.isfinite(lo) and lo >= 0):
         raise ValueError(f"band_lo_rad_s must be finite and >= 0, got {band_lo_rad_s!r}")
+    return lo
+
+
+def bandwidth_result(
+    grid_rad_s: tuple[float, float],
+    category: str,
+    response_type: str,
+    aircraft_class: str,
+    lo: float,
+    crossings: tuple[list[float], list[float], list[float]],
+    g180: float,
+    tau_p: float,
+) -> BandwidthResult:
+    """The criterion from the response's searches: ``crossings`` = (its -180° and
+    -135° crossings in the band, its crossings of ``g180 + 6 dB``) (rad/s), ``g180``
+    its gain at the first -180° crossing (dB), ``tau_p`` its phase delay (s);
+    ``grid_rad_s`` its grid's ends (for the reasons)."""
+    w180s, w135s, gains = crossings
+    no_level = level_defined(category, aircraft_class)
     nan = float("nan")
-    band = f"{max(lo, resp.omega[0]):.3g}-{resp.omega[-1]:.3g} rad/s"
+    band = f"{max(lo, grid_rad_s[0]):.3g}-{grid_rad_s[1]:.3g} rad/s"
     reasons: list[str] = []
-    w180s = [w for w in resp.phase_crossings(-180.0) if w >= lo]
     w180 = w180s[0] if w180s else nan
     if not w180s:
         reasons.append(f"no -180 deg crossing in {band}")
-    w135s = [w for w in resp.phase_crossings(-135.0) if w >= lo]
     w_phase = w135s[0] if w135s and (not w180s or w135s[0] <= w180) else nan
     if not np.isfinite(w_phase):
         reasons.append(f"no -135 deg crossing in {band} below omega_180")
-    g180 = resp.gain_db(w180) if w180s else nan
     w_gain = nan
     if w180s:
-        gains = resp.gain_crossings(g180 + 6.0)
         below = [w for w in gains if lo <= w <= w180]
         w_gain = below[0] if below else nan
     if response_type == "attitude":
@@ -230,7 +265,6 @@ def bandwidth_of(
         candidates = [w for w in (w_phase, w_gain) if np.isfinite(w)]
         bw = min(candidates) if candidates else nan
         limited = float(np.isfinite(w_gain) and np.isfinite(w_phase) and w_gain < w_phase)
-    tau_p = phase_delay_s(resp, w180)
     if no_level:
         reasons.append(no_level)
     return BandwidthResult(

@@ -31,6 +31,7 @@ accepted for landing). These numbers are not verified here against the original 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,14 +105,29 @@ def phase_rate(
 def phase_rate_of(resp: Response, band_lo_rad_s: float = 0.0) -> PhaseRateResult:
     """``phase_rate`` of an attitude response already computed (parameters as there)."""
     w180s = [w for w in resp.phase_crossings(-180.0) if w >= band_lo_rad_s]
-    nan = float("nan")
     if not w180s:
-        return PhaseRateResult(nan, nan, nan, nan, nan)
+        return phase_rate_result(float("nan"), [])
     w = w180s[0]
+    return phase_rate_result(w, [resp.phase_deg(x) for x in phase_rate_points(w)])
+
+
+def phase_rate_points(omega_180_rad_s: float) -> list[float]:
+    """Where the phase rate reads the phase (rad/s): ω180, 2 ω180 and ω180 ± 1e-6 ω180."""
+    w, h = omega_180_rad_s, 1e-6 * omega_180_rad_s
+    return [w, 2 * w, w + h, w - h]
+
+
+def phase_rate_result(omega_180_rad_s: float, phases_deg: Sequence[float]) -> PhaseRateResult:
+    """The phase rate from the phase (deg) at each of ``phase_rate_points`` (NaN without
+    a -180° crossing: ``omega_180_rad_s`` NaN, no phases)."""
+    nan = float("nan")
+    if not np.isfinite(omega_180_rad_s):
+        return PhaseRateResult(nan, nan, nan, nan, nan)
+    w = omega_180_rad_s
     f180 = w / (2 * np.pi)
-    rate = (resp.phase_deg(w) - resp.phase_deg(2 * w)) / f180
+    rate = (phases_deg[0] - phases_deg[1]) / f180
     h = 1e-6 * w
-    dphi_dw = (resp.phase_deg(w + h) - resp.phase_deg(w - h)) / (2 * h)
+    dphi_dw = (phases_deg[2] - phases_deg[3]) / (2 * h)
     local = -dphi_dw * 2 * np.pi
     return PhaseRateResult(
         omega_180_rad_s=w,

@@ -34,7 +34,6 @@ import numpy as np
 
 from harness.core.memo import Memo, arrays_key
 from harness.core.statespace import StateSpace, series, tf2ss
-from harness.scoring.criteria._stacked import ResponseStack, gain_crossings, phase_crossings_every
 from harness.scoring.criteria._system import (
     FlatResult,
     Rational,
@@ -117,22 +116,23 @@ def _signed_pilot(
     return as_rational((pilot_sense * yp.num, yp.den), "pilot"), signed
 
 
-def _small_gain_stable(loop: Rational, low_phase_deg: float) -> bool:
+def _small_gain_stable(
+    poles: np.ndarray, origin_order: int, low_frequency_gain: float, low_phase_deg: float
+) -> bool:
     """Stable for small K > 0: no open-loop RHP poles, and the roots that start at the
     origin (integrators) leave it into the left half plane."""
-    poles = loop.poles()
     scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
     at_origin = np.abs(poles) <= 1e-8 * scale
     if np.any(poles[~at_origin].real > 1e-9 * scale):
         return False
-    n = loop.origin_order()
+    n = origin_order
     if n <= 0:
         return True
     if n == 1:
-        return loop.low_frequency_gain() > 0
+        return low_frequency_gain > 0
     # type 2: the pair leaves the origin along the imaginary axis; the next term decides,
     # i.e. whether the low-frequency phase lies just above -180 deg
-    return n == 2 and loop.low_frequency_gain() > 0 and low_phase_deg > -180.0
+    return n == 2 and low_frequency_gain > 0 and low_phase_deg > -180.0
 
 
 def loop_analysis(
@@ -182,72 +182,49 @@ def loop_analysis_gains(
 ) -> list[LoopResult]:
     """``loop_analysis`` at several pilot gains of one loop: the frequency response, its
     phase crossings and ``k_crit`` are computed once; only the gain crossovers (and the
-    margins they set) depend on K. Parameters as ``loop_analysis``, ``gains`` each > 0."""
-    loop = (controlled_element, pilot_num, pilot_den, delay_s)
-    return loop_analysis_many([loop], [gains], pilot_sense, omega_range_rad_s)[0]
+    margins they set) depend on K. Parameters as ``loop_analysis``, ``gains`` each > 0.
 
-
-def loop_analysis_many(
-    loops: Sequence[tuple[SystemLike, Sequence[float], Sequence[float], float]],
-    gains: Sequence[Sequence[float]],
-    pilot_sense: float = -1.0,
-    omega_range_rad_s: tuple[float, float] | None = None,
-) -> list[list[LoopResult]]:
-    """``loop_analysis_gains`` of many loops ``(controlled_element, pilot_num,
-    pilot_den, delay_s)``, ``gains[v]`` those of ``loops[v]``: each loop's response on
-    its own grid, the phase crossings of all loops refined together, then the gain
-    crossovers of all (loop, gain) pairs together (``_stacked.py``)."""
-    ks = [[check_positive(g, "gain") for g in row] for row in gains]
-    l1s = [open_loop(yc, num, den, pilot_sense) for yc, num, den, _ in loops]
-    responses = [Response(l1, check_delay(loop[3]), omega_range_rad_s)
-                 for l1, loop in zip(l1s, loops, strict=True)]  # fmt: skip
-    stack = ResponseStack(responses)
-    phases = phase_crossings_every(stack, -180.0, 360.0)
-    criticals = [_critical(stack, v, l1, *phases[v]) for v, l1 in enumerate(l1s)]
-    member = [v for v, row in enumerate(ks) for _ in row]
-    flat_k = [k for row in ks for k in row]
-    gcs = gain_crossings(stack, member, [-20.0 * np.log10(k) for k in flat_k])
-    pms = _phase_margins(stack, member, gcs)
-    out: list[list[LoopResult]] = [[] for _ in loops]
-    for v, k, w_gcs, pm_list in zip(member, flat_k, gcs, pms, strict=True):
-        w_pc, k_crit, w_crit, stable = criticals[v]
-        w_gc, pm = float("nan"), float("nan")
-        if w_gcs:
-            j = int(np.argmin(pm_list))
-            w_gc, pm = float(w_gcs[j]), float(pm_list[j])
-        gm = float(20 * np.log10(k_crit / k)) if np.isfinite(k_crit) else float("nan")
-        out[v].append(
-            LoopResult(
-                gain=k,
-                crossover_rad_s=w_gc,
-                phase_margin_deg=pm,
-                phase_crossover_rad_s=w_pc,
-                gain_margin_db=gm,
-                k_crit=k_crit,
-                omega_crit_rad_s=w_crit,
-                small_gain_stable=float(stable),
-            )
-        )
+    The definition, one loop at a time, on its own ``Response``;
+    ``loop_batch.loop_analysis_many`` computes the same for many loops at once (to the
+    roots' tolerance) and is what the criteria columns use, for one run as for a batch.
+    """
+    ks = [check_positive(g, "gain") for g in gains]
+    l1 = open_loop(controlled_element, pilot_num, pilot_den, pilot_sense)
+    resp = Response(l1, check_delay(delay_s), omega_range_rad_s)
+    cross, targets = resp.phase_crossings_every(-180.0, 360.0, with_targets=True)
+    k_at = [float(x) for x in 1.0 / np.abs(resp.value(np.asarray(cross, float)))]
+    low_phase_deg = float(np.rad2deg(resp.phase_rad[0]))
+    structure = (l1.poles(), l1.origin_order(), l1.low_frequency_gain())
+    critical = critical_gain(structure, low_phase_deg, cross, targets, k_at)
+    out = []
+    for k in ks:
+        w_gcs = resp.gain_crossings(-20.0 * np.log10(k))
+        pms = wrap_phase_margin(resp.phase_deg_within(np.asarray(w_gcs, float)))
+        out.append(loop_result(k, w_gcs, [float(x) for x in pms], critical))
     return out
 
 
-def _critical(
-    stack: ResponseStack, v: int, l1: Rational, cross: list[float], targets: list[float]
+def critical_gain(
+    structure: tuple[np.ndarray, int, float],
+    low_phase_deg: float,
+    cross: Sequence[float],
+    targets: Sequence[float],
+    k_at: Sequence[float],
 ) -> tuple[float, float, float, bool]:
-    """``(first -180° crossing, k_crit, ω_crit, small-gain stable)`` of loop ``v`` from
-    its phase crossings at -180° - n 360° (rad/s)."""
+    """``(first -180° crossing, k_crit, ω_crit, small-gain stable)`` of a loop from its
+    phase crossings ``cross`` at ``targets`` = -180° - n 360° (rad/s) and the gains
+    ``k_at`` = 1/|L1| there. ``structure``: L1's poles, origin order and low-frequency
+    gain; ``low_phase_deg``: its phase at the grid's first frequency."""
     nan = float("nan")
-    resp = stack.responses[v]
+    poles, order, low_gain = structure
     # the first -180 deg crossing (not -540 ...) is among them: not searched again
     first = [w for w, t in zip(cross, targets, strict=True) if t == -180.0]
-    stable = _small_gain_stable(l1, float(np.rad2deg(resp.phase_rad[0])))
-    w_at = np.asarray(cross, float)
-    k_at = list(1.0 / np.abs(stack.values(np.full(w_at.size, v), w_at)))
-    cross = list(cross)
-    if l1.origin_order() == 0 and l1.low_frequency_gain() < 0:
+    stable = _small_gain_stable(poles, order, low_gain, low_phase_deg)
+    cross, k_at = list(cross), list(k_at)
+    if order == 0 and low_gain < 0:
         # the Nyquist curve starts on the negative real axis: neutral at ω = 0
         cross.insert(0, 0.0)
-        k_at.insert(0, 1.0 / abs(l1.low_frequency_gain()))
+        k_at.insert(0, 1.0 / abs(low_gain))
     k_crit, w_crit = nan, nan
     if cross and stable:
         i = int(np.argmin(k_at))
@@ -255,15 +232,32 @@ def _critical(
     return (first[0] if first else nan), k_crit, w_crit, stable
 
 
-def _phase_margins(
-    stack: ResponseStack, member: list[int], gcs: list[list[float]]
-) -> list[list[float]]:
-    """Phase margin (deg, wrapped to [-180, 180)) at each gain crossover of each row."""
-    owner = np.array([v for v, row in zip(member, gcs, strict=True) for _ in row], dtype=int)
-    w = np.array([x for row in gcs for x in row], dtype=float)
-    pm = (stack.phase_deg_within(owner, w) + 180.0 + 180.0) % 360.0 - 180.0
-    out, at = [], 0
-    for row in gcs:
-        out.append([float(x) for x in pm[at : at + len(row)]])
-        at += len(row)
-    return out
+def wrap_phase_margin(phase_deg: np.ndarray) -> np.ndarray:
+    """Phase margin (deg, wrapped to [-180, 180)) from the loop's phase at crossovers."""
+    return (np.asarray(phase_deg, float) + 180.0 + 180.0) % 360.0 - 180.0
+
+
+def loop_result(
+    k: float,
+    w_gcs: Sequence[float],
+    pms: Sequence[float],
+    critical: tuple[float, float, float, bool],
+) -> LoopResult:
+    """The ``LoopResult`` at gain ``k`` from its gain crossovers ``w_gcs`` (rad/s), their
+    phase margins ``pms`` (deg) and the loop's ``critical_gain``."""
+    w_pc, k_crit, w_crit, stable = critical
+    w_gc, pm = float("nan"), float("nan")
+    if len(w_gcs):
+        j = int(np.argmin(pms))
+        w_gc, pm = float(w_gcs[j]), float(pms[j])
+    gm = float(20 * np.log10(k_crit / k)) if np.isfinite(k_crit) else float("nan")
+    return LoopResult(
+        gain=k,
+        crossover_rad_s=w_gc,
+        phase_margin_deg=pm,
+        phase_crossover_rad_s=w_pc,
+        gain_margin_db=gm,
+        k_crit=k_crit,
+        omega_crit_rad_s=w_crit,
+        small_gain_stable=float(stable),
+    )

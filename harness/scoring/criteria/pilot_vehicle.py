@@ -14,16 +14,13 @@ from scipy.optimize import brentq
 from harness.core.memo import Memo, arrays_key
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Rational, Response, as_rational, refine
-from harness.scoring.criteria.bandwidth import bandwidth_of
+from harness.scoring.criteria.attitude_batch import attitude_criteria_many
+from harness.scoring.criteria.bandwidth import BandwidthResult
 from harness.scoring.criteria.cap import cap_from_longitudinal, short_period
 from harness.scoring.criteria.describing import saturation_df
-from harness.scoring.criteria.gibson import phase_rate_of
-from harness.scoring.criteria.loop import (
-    LoopResult,
-    loop_analysis,
-    loop_analysis_gains,
-    loop_analysis_many,
-)
+from harness.scoring.criteria.gibson import PhaseRateResult
+from harness.scoring.criteria.loop import LoopResult, loop_analysis
+from harness.scoring.criteria.loop_batch import loop_analysis_many
 from harness.scoring.criteria.olop import OlopResult
 from harness.scoring.criteria.rate_loop import olop_gains, olop_vehicles
 from harness.scoring.criteria.vehicle_loop import PilotVehicleLoop, VehicleLoop
@@ -45,15 +42,11 @@ def loop_analysis_of(loop: PilotVehicleLoop) -> LoopResult:
 
 
 def loop_analyses(vehicle: VehicleLoop, gains: Sequence[float]) -> list[LoopResult]:
-    """``loop_analysis_of`` at several gains of one vehicle loop (its response once)."""
-    return loop_analysis_gains(
-        controlled_element(vehicle),
-        vehicle.pilot_num,
-        vehicle.pilot_den,
-        gains,
-        vehicle.delay_s,
-        omega_range_rad_s=OMEGA_RANGE_RAD_S,
-    )
+    """``loop_analysis_of`` at several gains of one vehicle loop (its response once), by
+    the batch path (``loop_analysis_many``) of one loop: a run alone gets what its batch
+    gets, to the last bit."""
+    loop = (controlled_element(vehicle), vehicle.pilot_num, vehicle.pilot_den, vehicle.delay_s)
+    return loop_analysis_many([loop], [gains], omega_range_rad_s=OMEGA_RANGE_RAD_S)[0]
 
 
 def short_period_columns(vehicle: VehicleLoop) -> dict[str, float]:
@@ -117,14 +110,31 @@ def attitude_columns(vehicle: VehicleLoop, resp: Response | None = None) -> dict
     """The columns that depend on the aircraft alone (pilot out of the loop): bandwidth by
     the loop's response type in the band above the phugoid, phase delay, their Level for
     the loop's class and category, the phase rate of ``-θ/p``, and the short period/CAP.
-    ``resp``: its ``attitude_response`` if the caller has it (``batch_attitudes``)."""
+    ``resp``: its ``attitude_response`` if the caller has it."""
     sp = short_period_columns(vehicle)
-    band_lo = BAND_FRACTION_OF_SHORT_PERIOD * short_period_scale_rad_s(vehicle.airframe_a)
+    band_lo = band_lo_rad_s(vehicle)
     if resp is None:
         resp = attitude_response(vehicle)  # one response for both criteria
-    bw = bandwidth_of(resp, vehicle.category, vehicle.response_type, vehicle.aircraft_class,
-                      band_lo)  # fmt: skip
-    rate = phase_rate_of(resp, band_lo_rad_s=band_lo)
+    # bandwidth_of and phase_rate_of, by the batch path of one (what a batch gets)
+    settings = (vehicle.category, vehicle.response_type, vehicle.aircraft_class, band_lo)
+    bw, rate = attitude_criteria_many(ResponseStack([resp]), [settings])[0]
+    return attitude_row(vehicle, bw, rate, band_lo, sp)
+
+
+def band_lo_rad_s(vehicle: VehicleLoop) -> float:
+    """Where the band of the attitude criteria starts (rad/s)."""
+    return BAND_FRACTION_OF_SHORT_PERIOD * short_period_scale_rad_s(vehicle.airframe_a)
+
+
+def attitude_row(
+    vehicle: VehicleLoop,
+    bw: BandwidthResult,
+    rate: PhaseRateResult,
+    band_lo: float,
+    sp: dict[str, float],
+) -> dict[str, float | str]:
+    """The attitude columns from the vehicle's bandwidth, phase rate, band and short
+    period (``attitude_columns``)."""
     return {
         "omega_180_rad_s": bw.omega_180_rad_s,
         "bandwidth_rad_s": bw.bandwidth_rad_s,
@@ -221,7 +231,7 @@ def loop_columns_batch(
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
     cycles = batch_clip_cycles(vehicles, gains_of, analyses)
-    responses = batch_attitudes([v for v in vehicles if _ATTITUDE.find(attitude_key(v)) is None])
+    found = batch_attitude_columns([v for v in vehicles if _ATTITUDE.find(attitude_key(v)) is None])
     for members, onset, analysis, cycle in zip(groups.values(), onsets, analyses, cycles,
                                                strict=True):  # fmt: skip
         vehicle = loops[members[0]].vehicle
@@ -229,7 +239,7 @@ def loop_columns_batch(
             key = attitude_key(vehicle)
             attitude = _ATTITUDE.find(key)
             if attitude is None:
-                attitude = _ATTITUDE.put(key, attitude_columns(vehicle, responses.get(key)))
+                attitude = _ATTITUDE.put(key, found.get(key) or attitude_columns(vehicle))
             gains = [loops[i].gain for i in members]
             rows = vehicle_columns(vehicle, gains, attitude, onset, analysis, cycle)
         except (ValueError, np.linalg.LinAlgError):
@@ -278,6 +288,27 @@ def batch_attitudes(vehicles: Sequence[VehicleLoop]) -> dict[tuple, Response]:
 
 
 ATTITUDE_PHASES_DEG = (-180.0, -135.0)  # the phases bandwidth and phase rate search
+
+
+def batch_attitude_columns(vehicles: Sequence[VehicleLoop]) -> dict[tuple, dict[str, float | str]]:
+    """``attitude_columns`` of each distinct ``attitude_key`` of ``vehicles``, all at once
+    (``attitude_batch.attitude_criteria_many``); a vehicle left out (its response or the
+    joint search failed) computes its own, or fails, alone."""
+    responses = batch_attitudes(vehicles)
+    first: dict[tuple, VehicleLoop] = {}
+    for vehicle in vehicles:
+        first.setdefault(attitude_key(vehicle), vehicle)
+    keys = list(responses)
+    try:
+        sps = [short_period_columns(first[k]) for k in keys]
+        los = [band_lo_rad_s(first[k]) for k in keys]
+        settings = [(first[k].category, first[k].response_type, first[k].aircraft_class, lo)
+                    for k, lo in zip(keys, los, strict=True)]  # fmt: skip
+        criteria = attitude_criteria_many(ResponseStack([responses[k] for k in keys]), settings)
+    except (ValueError, np.linalg.LinAlgError):
+        return {}
+    return {k: attitude_row(first[k], bw, rate, lo, sp)
+            for k, (bw, rate), lo, sp in zip(keys, criteria, los, sps, strict=True)}  # fmt: skip
 
 
 def batch_analyses(
@@ -347,11 +378,26 @@ def clip_cycles(rows: Sequence[tuple[VehicleLoop, float, LoopResult]]) -> list[d
 
     amp = refine(excess, lo, hi, excess(lo), excess(hi))
     p_fundamental = _saturation_df_unit(amp) * amp
-    for i, a, p in zip(cycling, amp, p_fundamental, strict=True):
-        vehicle, w = rows[i][0], rows[i][2].omega_crit_rad_s
-        q_amp = abs(1j * w * complex(controlled_element(vehicle)(1j * w))) * p
+    omegas = [rows[i][2].omega_crit_rad_s for i in cycling]
+    theta = _values_by_system([controlled_element(rows[i][0]) for i in cycling], omegas)
+    for i, a, p, w, g in zip(cycling, amp, p_fundamental, omegas, theta, strict=True):
+        q_amp = abs(1j * w * g) * p
         out[i] = {"df_pilot_cmd_amp": float(a), "df_pilot_freq_rad_s": w,
                   "df_pilot_q_pp_deg_s": 2.0 * math.degrees(q_amp)}  # fmt: skip
+    return out
+
+
+def _values_by_system(systems: Sequence[Rational], omegas: Sequence[float]) -> list[complex]:
+    """``systems[i](jω_i)`` for every i, each distinct system evaluated once at all of
+    its frequencies (rad/s)."""
+    rows: dict[int, list[int]] = {}
+    for i, system in enumerate(systems):
+        rows.setdefault(id(system), []).append(i)
+    out: list[complex] = [0j] * len(systems)
+    for members in rows.values():
+        w = np.array([omegas[i] for i in members])
+        for i, g in zip(members, systems[members[0]](1j * w), strict=True):
+            out[i] = complex(g)
     return out
 
 

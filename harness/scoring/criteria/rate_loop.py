@@ -171,6 +171,14 @@ class RateLoopStack:
         """``(L, F)`` of row i (vehicle ``member[i]`` at gain ``gains[i]``) at every grid
         frequency ``omega`` (rad/s): ``(R, F)`` each."""
         g, p = self.parts_grid(omega)
+        per = member.size // max(1, p.shape[0])
+        if per * p.shape[0] == member.size and np.array_equal(
+            member, np.arange(member.size) // per
+        ):
+            # every vehicle's gains in a row: broadcast its parts over them, no gather
+            ks = np.asarray(gains, float).reshape(p.shape[0], per, 1)
+            big_l, big_f = _closed(g[:, :, :, None], p[:, None], ks)
+            return big_l.reshape(member.size, -1), big_f.reshape(member.size, -1)
         return _closed(g[:, :, member], p[member], np.asarray(gains, float)[:, None])
 
     def loops_at(
@@ -187,7 +195,8 @@ def _closed(g: np.ndarray, p: np.ndarray, gains: np.ndarray) -> tuple[np.ndarray
     (g_tv, g_tr), (g_xv, g_xr) = g
     kp = gains * p
     closing = 1.0 + kp * g_tr
-    return -(g_xv * closing - kp * g_xr * g_tv) / closing, kp * g_xr / closing
+    kp_xr = kp * g_xr
+    return -(g_xv * closing - kp_xr * g_tv) / closing, kp_xr / closing
 
 
 def _padded(polys: Sequence[np.ndarray]) -> np.ndarray:
@@ -206,6 +215,15 @@ def _rows_polyval(coeffs: np.ndarray, s: np.ndarray) -> np.ndarray:
     for column in coeffs.T:
         y = y * s + column.reshape(-1, *([1] * (s.ndim - 1)))
     return y
+
+
+def _rows_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(x[i], xp, fp[i])`` of every row i, by one ``np.interp`` (each row's
+    ``xp`` shifted to a span of its own); ``x[i]`` within ``xp``'s ends."""
+    span = float(xp[-1] - xp[0]) + 1.0
+    shift = np.arange(fp.shape[0]) * span
+    keyed = (xp - xp[0] + shift[:, None]).reshape(-1)
+    return np.interp(x - xp[0] + shift, keyed, fp.reshape(-1))
 
 
 def _low_frequency_phase_rad(
@@ -294,11 +312,11 @@ def _olop_rows(
     phase_deg = np.full(ks.size, np.nan)
     gain_db = np.full(ks.size, np.nan)
     if on.size:
-        raw = np.unwrap(np.angle(big_l[on]), axis=1)
+        top = int(first[on].max()) + 1  # the phase is read up to the last onset only
+        raw = np.unwrap(np.angle(big_l[on, :top]), axis=1)
         low = _low_frequency_phase_rad(stack, member[on], ks[on])
         raw += 2 * np.pi * np.round((low - raw[:, 0]) / (2 * np.pi))[:, None]
-        guess = np.array([np.interp(np.log(w_on[r]), np.log(grid), raw[j])
-                          for j, r in enumerate(on)])  # fmt: skip
+        guess = _rows_interp(np.log(w_on[on]), np.log(grid[:top]), raw)
         l_on = stack.loops_at(member[on], ks[on], w_on[on])[0]
         phase = np.angle(l_on)
         phase_deg[on] = np.rad2deg(phase + 2 * np.pi * np.round((guess - phase) / (2 * np.pi)))

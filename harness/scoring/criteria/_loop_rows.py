@@ -1,0 +1,203 @@
+"""The frequency responses of many loops on one grid as arrays (loop × frequency), and
+their crossing searches vectorised over the loops.
+
+A loop is the product of one or two validated systems, its ``parts`` (the signed pilot
+and the aircraft's ``θ/p``, as ``loop.open_loop`` forms them; or the loop as one
+system), with an exact delay. Its row holds what ``Response`` holds for the loop alone
+(``log10 |L|``, the phase unwrapped from the low-frequency asymptote's branch, the
+delay's ``-ωτ`` added exactly), by the same operations on a 2-D array; the searches are
+``Response.phase_crossings_every``, ``gain_crossings`` and ``phase_deg_within`` of every
+row at once: brackets from the rows, all refined together (``refine``), each evaluation
+of the parts at the open brackets one vectorised back substitution per state dimension
+(``ResolventStack``). Frequencies in rad/s, phases in degrees, gains in dB.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+import numpy as np
+
+from harness.scoring.criteria._resolvent import ResolventStack
+from harness.scoring.criteria._system import Rational, refine
+
+
+class PartValues:
+    """``(log10 |G|, principal angle of G in rad)`` of many systems at ``(system, s)``
+    pairs: systems given in state space (no factors) of one state dimension share one
+    ``ResolventStack``; others are evaluated one by one.
+
+    Parameters
+    ----------
+    systems : sequence of Rational
+    """
+
+    def __init__(self, systems: Sequence[Rational]) -> None:
+        self.systems = list(systems)
+        self._group = np.full(len(systems), -1)
+        self._position = np.zeros(len(systems), dtype=int)
+        by_n: dict[int, list[int]] = {}
+        for k, system in enumerate(systems):
+            if system.ss is not None and not system.factors and system.ss[0].shape[0] > 0:
+                by_n.setdefault(system.ss[0].shape[0], []).append(k)
+        self._stacks = []
+        for g, members in enumerate(by_n.values()):
+            self._group[members] = g
+            self._position[members] = np.arange(len(members))
+            self._stacks.append(ResolventStack([self.systems[k].resolvent for k in members]))
+        self._others = [k for k in range(len(systems)) if self._group[k] < 0]
+
+    def log10_abs_angle(self, which: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values of ``systems[which[i]]`` at ``s[i]`` for every pair i."""
+        log_abs, angle = np.empty(which.size), np.empty(which.size)
+        group = self._group[which]
+        for g, stack in enumerate(self._stacks):
+            rows = np.flatnonzero(group == g)
+            if rows.size:
+                h = stack.values(self._position[which[rows]], s[rows])
+                with np.errstate(divide="ignore"):
+                    log_abs[rows], angle[rows] = np.log10(np.abs(h)), np.angle(h)
+        for k in self._others:
+            rows = np.flatnonzero(which == k)
+            if rows.size:
+                log_abs[rows], angle[rows] = self.systems[k].log10_abs_angle(s[rows])
+        return log_abs, angle
+
+
+class LoopRows:
+    """The responses of loops sharing one frequency grid, one row each.
+
+    Parameters
+    ----------
+    parts : sequence of tuple of Rational
+        Each loop's one or two factors.
+    delays_s : sequence of float
+        Each loop's exact delay (s).
+    low_phase_deg : sequence of float
+        Each loop's low-frequency asymptote phase (deg), the branch its phase starts on.
+    omega : ndarray
+        The common grid (rad/s).
+    """
+
+    def __init__(
+        self,
+        parts: Sequence[tuple[Rational, ...]],
+        delays_s: Sequence[float],
+        low_phase_deg: Sequence[float],
+        omega: np.ndarray,
+    ) -> None:
+        ids: dict[int, int] = {}
+        systems: list[Rational] = []
+        for row in parts:
+            for system in row:
+                if id(system) not in ids:
+                    ids[id(system)] = len(systems)
+                    systems.append(system)
+        self.index = np.array([[ids[id(row[0])], ids[id(row[-1])] if len(row) > 1 else -1]
+                               for row in parts]).reshape(-1, 2)  # fmt: skip
+        self.parts = PartValues(systems)
+        self.omega = omega
+        self.delay_s = np.asarray(delays_s, float)
+        grid = [system.log10_abs_angle(1j * omega) for system in systems]
+        log_abs_k, angle_k = np.array([g[0] for g in grid]), np.array([g[1] for g in grid])
+        first, second = self.index[:, 0], self.index[:, 1]
+        two = second >= 0
+        log_abs, angle = log_abs_k[first], angle_k[first]
+        log_abs[two] += log_abs_k[second[two]]
+        angle[two] = np.angle(np.exp(1j * (angle_k[first[two]] + angle_k[second[two]])))
+        raw = np.unwrap(angle, axis=1)
+        ref = np.deg2rad(np.asarray(low_phase_deg, float))
+        raw += 2 * np.pi * np.round((ref - raw[:, 0]) / (2 * np.pi))[:, None]
+        self.rational_phase_rad = raw
+        self.phase_rad = raw - omega * self.delay_s[:, None]
+        self.mag_db = 20.0 * log_abs
+        log_w = np.log(omega)
+        self._lo, self._span = float(log_w[0]), float(log_w[-1] - log_w[0]) + 1.0
+        rows = np.arange(len(parts))[:, None]
+        self._keyed = (log_w - self._lo + rows * self._span).reshape(-1)
+
+    def log10_abs_angle(
+        self, member: np.ndarray, omega: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(log10 |L|, principal angle of L without the delay, rad)`` of row
+        ``member[i]`` at ``omega[i]`` (rad/s)."""
+        s = 1j * omega
+        first, second = self.index[member, 0], self.index[member, 1]
+        log_abs, angle = self.parts.log10_abs_angle(first, s)
+        two = np.flatnonzero(second >= 0)
+        if two.size:
+            la, an = self.parts.log10_abs_angle(second[two], s[two])
+            log_abs[two] += la
+            angle[two] = np.angle(np.exp(1j * (angle[two] + an)))
+        return log_abs, angle
+
+    def values(self, member: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """Complex ``L(jω) e^{-jωτ}`` of every pair (as ``Response.value``)."""
+        log_abs, angle = self.log10_abs_angle(member, omega)
+        rational = 10.0**log_abs * np.exp(1j * angle)
+        return rational * np.exp(-1j * omega * self.delay_s[member])
+
+    def phase_deg_within(self, member: np.ndarray, omega: np.ndarray) -> np.ndarray:
+        """``Response.phase_deg_within`` of every pair (frequencies inside the grid)."""
+        x = np.log(omega) - self._lo + member * self._span
+        guess = np.interp(x, self._keyed, self.rational_phase_rad.reshape(-1))
+        p = self.log10_abs_angle(member, omega)[1]
+        p = p + 2 * np.pi * np.round((guess - p) / (2 * np.pi))
+        return np.rad2deg(p - omega * self.delay_s[member])
+
+    def phase_crossings_every(
+        self, base_deg: float, period_deg: float = 360.0
+    ) -> list[tuple[list[float], list[float]]]:
+        """``Response.phase_crossings_every(base, period, with_targets=True)`` of every
+        row: ``(freqs, targets)`` each, ascending."""
+        phase = np.rad2deg(self.phase_rad)
+        u = (phase - base_deg) / period_deg
+        level = np.floor(u)
+        r0, j0 = np.nonzero(u == level)
+        r, i = np.nonzero(level[:, :-1] != level[:, 1:])
+        target = base_deg + period_deg * np.maximum(level[r, i], level[r, i + 1])
+        v_lo, v_hi = phase[r, i] - target, phase[r, i + 1] - target
+        keep = v_lo * v_hi < 0
+        r, i, target, v_lo, v_hi = r[keep], i[keep], target[keep], v_lo[keep], v_hi[keep]
+        roots = np.empty(0)
+        if r.size:
+            roots = refine(lambda w: self.phase_deg_within(r, w) - target,
+                           self.omega[i], self.omega[i + 1], v_lo, v_hi)  # fmt: skip
+        rows = np.concatenate([r0, r])
+        freqs = np.concatenate([self.omega[j0], roots])
+        targets = np.concatenate([base_deg + period_deg * level[r0, j0], target])
+        return _per_row(len(self.index), rows, freqs, targets)
+
+    def gain_crossings(
+        self, member: Sequence[int], target_db: Sequence[float]
+    ) -> list[list[float]]:
+        """``Response.gain_crossings(target_db[k])`` of row ``member[k]`` for every k
+        (rad/s, ascending)."""
+        owner, tgt = np.asarray(member, dtype=int), np.asarray(target_db, float)
+        values = self.mag_db[owner] - tgt[:, None]
+        s = np.sign(values)
+        k0, j0 = np.nonzero(s == 0)
+        k, i = np.nonzero(s[:, :-1] * s[:, 1:] < 0)
+        roots = np.empty(0)
+        if k.size:
+            own, tk = owner[k], tgt[k]
+
+            def f(w: np.ndarray) -> np.ndarray:
+                return 20.0 * self.log10_abs_angle(own, w)[0] - tk
+
+            roots = refine(f, self.omega[i], self.omega[i + 1], values[k, i], values[k, i + 1])
+        rows = np.concatenate([k0, k])
+        freqs = np.concatenate([self.omega[j0], roots])
+        return [w for w, _ in _per_row(owner.size, rows, freqs, freqs)]
+
+
+def _per_row(
+    n_rows: int, rows: np.ndarray, freqs: np.ndarray, targets: np.ndarray
+) -> list[tuple[list[float], list[float]]]:
+    """``(freqs, targets)`` of each row, sorted by frequency, then target."""
+    order = np.lexsort((targets, freqs, rows))
+    rows, freqs, targets = rows[order], freqs[order], targets[order]
+    cuts = np.searchsorted(rows, np.arange(n_rows + 1)).tolist()
+    w_list, t_list = freqs.tolist(), targets.tolist()
+    return [(w_list[a:b], t_list[a:b]) for a, b in itertools.pairwise(cuts)]
