@@ -102,10 +102,16 @@ class LoopRows:
         grid = [system.log10_abs_angle(1j * omega) for system in systems]
         log_abs_k, angle_k = np.array([g[0] for g in grid]), np.array([g[1] for g in grid])
         first, second = self.index[:, 0], self.index[:, 1]
-        two = second >= 0
-        log_abs, angle = log_abs_k[first], angle_k[first]
-        log_abs[two] += log_abs_k[second[two]]
-        angle[two] = np.angle(np.exp(1j * (angle_k[first[two]] + angle_k[second[two]])))
+        if np.all(second >= 0):
+            log_abs = log_abs_k[first] + log_abs_k[second]
+            angle = angle_k[first] + angle_k[second]
+        else:
+            two = second >= 0
+            log_abs, angle = log_abs_k[first], angle_k[first]
+            log_abs[two] += log_abs_k[second[two]]
+            angle[two] += angle_k[second[two]]
+        # the factors' angles summed need no wrapping: unwrapping removes any 2π step and
+        # the branch is set from the asymptote below
         raw = np.unwrap(angle, axis=1)
         ref = np.deg2rad(np.asarray(low_phase_deg, float))
         raw += 2 * np.pi * np.round((ref - raw[:, 0]) / (2 * np.pi))[:, None]
@@ -120,8 +126,9 @@ class LoopRows:
     def log10_abs_angle(
         self, member: np.ndarray, omega: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``(log10 |L|, principal angle of L without the delay, rad)`` of row
-        ``member[i]`` at ``omega[i]`` (rad/s)."""
+        """``(log10 |L|, angle of L without the delay, rad)`` of row ``member[i]`` at
+        ``omega[i]`` (rad/s); the angle is the factors' principal angles summed (on any
+        branch: its readers move it to theirs)."""
         s = 1j * omega
         first, second = self.index[member, 0], self.index[member, 1]
         log_abs, angle = self.parts.log10_abs_angle(first, s)
@@ -129,7 +136,7 @@ class LoopRows:
         if two.size:
             la, an = self.parts.log10_abs_angle(second[two], s[two])
             log_abs[two] += la
-            angle[two] = np.angle(np.exp(1j * (angle[two] + an)))
+            angle[two] += an
         return log_abs, angle
 
     def values(self, member: np.ndarray, omega: np.ndarray) -> np.ndarray:
@@ -175,10 +182,20 @@ class LoopRows:
         """``Response.gain_crossings(target_db[k])`` of row ``member[k]`` for every k
         (rad/s, ascending)."""
         owner, tgt = np.asarray(member, dtype=int), np.asarray(target_db, float)
-        values = self.mag_db[owner] - tgt[:, None]
-        s = np.sign(values)
-        k0, j0 = np.nonzero(s == 0)
-        k, i = np.nonzero(s[:, :-1] * s[:, 1:] < 0)
+        rows = self.mag_db.shape[0]
+        per = owner.size // max(rows, 1)
+        if per * rows == owner.size and np.array_equal(owner, np.arange(owner.size) // per):
+            # each row's targets in a row: compare its gains with them, no gather
+            mag = self.mag_db[:, None, :]
+            at = tgt.reshape(rows, per, 1)
+            above = (mag > at).reshape(owner.size, -1)
+            below = (mag < at).reshape(owner.size, -1)
+            k0, j0 = np.nonzero((mag == at).reshape(owner.size, -1))
+        else:
+            above = self.mag_db[owner] > tgt[:, None]
+            below = self.mag_db[owner] < tgt[:, None]
+            k0, j0 = np.nonzero(self.mag_db[owner] == tgt[:, None])
+        k, i = np.nonzero((above[:, :-1] & below[:, 1:]) | (below[:, :-1] & above[:, 1:]))
         roots = np.empty(0)
         if k.size:
             own, tk = owner[k], tgt[k]
@@ -186,10 +203,11 @@ class LoopRows:
             def f(w: np.ndarray) -> np.ndarray:
                 return 20.0 * self.log10_abs_angle(own, w)[0] - tk
 
-            roots = refine(f, self.omega[i], self.omega[i + 1], values[k, i], values[k, i + 1])
-        rows = np.concatenate([k0, k])
+            f_lo, f_hi = self.mag_db[own, i] - tk, self.mag_db[own, i + 1] - tk
+            roots = refine(f, self.omega[i], self.omega[i + 1], f_lo, f_hi)
+        found = np.concatenate([k0, k])
         freqs = np.concatenate([self.omega[j0], roots])
-        return [w for w, _ in _per_row(owner.size, rows, freqs, freqs)]
+        return [w for w, _ in _per_row(owner.size, found, freqs, freqs)]
 
 
 def _per_row(
