@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from harness.core.statespace import StateSpace, pade, tf2ss
+from harness.scoring.criteria._loop_rows import unwrap_rows
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Response, as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
@@ -151,3 +152,19 @@ def test_attitude_criteria_of_many_responses_equal_each_response_alone() -> None
             for name, value in got.items():
                 np.testing.assert_allclose(value, want[name], rtol=1e-12, err_msg=name)
     assert [math.isfinite(bw.omega_180_rad_s) for bw, _ in found] == [True, True, True, False]
+
+
+def test_row_unwrap_equals_numpys_to_the_last_bit() -> None:
+    """``unwrap_rows`` on phases with many and with no wraps, extra whole turns, a NaN and
+    a step of exactly π: ``np.unwrap(..., axis=1)`` bit for bit."""
+    rng = np.random.default_rng(7)
+    for scale in (0.05, 0.5, 2.0):
+        x = np.cumsum(rng.normal(scale=scale, size=(40, 500)), axis=1)
+        turns = rng.choice([0.0, 2 * np.pi, -4 * np.pi], size=x.shape) * (
+            rng.random(x.shape) < 0.02
+        )
+        p = np.angle(np.exp(1j * x)) + turns
+        p[3, 50], p[4, 10], p[4, 11] = np.nan, np.pi, 0.0
+        assert np.array_equal(unwrap_rows(p), np.unwrap(p, axis=1), equal_nan=True)
+    smooth = np.linspace(0.0, -3.0, 500)[None, :]
+    assert np.array_equal(unwrap_rows(smooth), smooth)

@@ -112,7 +112,7 @@ class LoopRows:
             angle[two] += angle_k[second[two]]
         # the factors' angles summed need no wrapping: unwrapping removes any 2π step and
         # the branch is set from the asymptote below
-        raw = np.unwrap(angle, axis=1)
+        raw = unwrap_rows(angle)
         ref = np.deg2rad(np.asarray(low_phase_deg, float))
         raw += 2 * np.pi * np.round((ref - raw[:, 0]) / (2 * np.pi))[:, None]
         self.rational_phase_rad = raw
@@ -219,3 +219,19 @@ def _per_row(
     cuts = np.searchsorted(rows, np.arange(n_rows + 1)).tolist()
     w_list, t_list = freqs.tolist(), targets.tolist()
     return [(w_list[a:b], t_list[a:b]) for a, b in itertools.pairwise(cuts)]
+
+
+def unwrap_rows(phase: np.ndarray) -> np.ndarray:
+    """``np.unwrap(phase, axis=1)`` (rad), to the last bit: numpy's correction computed
+    only at the steps it keeps (``|step| >= π``, few), then summed along each row as
+    numpy's ``cumsum`` of the corrections does."""
+    step = np.diff(phase, axis=1)
+    r, j = np.nonzero(~(np.abs(step) < np.pi))
+    d = step[r, j]
+    mod = np.mod(d + np.pi, 2 * np.pi) + -np.pi
+    mod[(mod == -np.pi) & (d > 0)] = np.pi
+    correction = np.zeros_like(step)
+    correction[r, j] = mod - d
+    out = phase.copy()
+    out[:, 1:] = phase[:, 1:] + np.cumsum(correction, axis=1)
+    return out

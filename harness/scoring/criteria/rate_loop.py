@@ -21,6 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
+from harness.scoring.criteria._loop_rows import unwrap_rows
 from harness.scoring.criteria._resolvent import Resolvent
 from harness.scoring.criteria._system import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
@@ -293,8 +294,8 @@ def _olop_rows(
     grid = log_grid(*OLOP_RANGE_RAD_S, per_decade=400)
     big_l, big_f = stack.loops_grid(member, ks, grid)
     with np.errstate(divide="ignore"):
-        vals = np.log(grid * np.abs(big_f / (1.0 + big_l)) * scale[:, None])
-    hit: np.ndarray = np.asarray(vals >= 0)
+        ratio = grid * np.abs(big_f / (1.0 + big_l)) * scale[:, None]
+    hit: np.ndarray = np.asarray(ratio >= 1.0)  # log(ratio) >= 0, the log only where read
     first = np.argmax(hit, axis=1)
     onset: np.ndarray = np.asarray(hit.any(axis=1))
     w_on = grid[first].astype(float)
@@ -307,13 +308,15 @@ def _olop_rows(
             lw, fw = stack.loops_at(m_in, k_in, w)
             return np.log(w * np.abs(fw / (1.0 + lw)) * s_in)
 
-        w_on[rows] = refine(log_ratio, grid[i - 1], grid[i], vals[rows, i - 1], vals[rows, i])
+        with np.errstate(divide="ignore"):
+            f_lo, f_hi = np.log(ratio[rows, i - 1]), np.log(ratio[rows, i])
+        w_on[rows] = refine(log_ratio, grid[i - 1], grid[i], f_lo, f_hi)
     on = np.flatnonzero(onset)
     phase_deg = np.full(ks.size, np.nan)
     gain_db = np.full(ks.size, np.nan)
     if on.size:
         top = int(first[on].max()) + 1  # the phase is read up to the last onset only
-        raw = np.unwrap(np.angle(big_l[on, :top]), axis=1)
+        raw = unwrap_rows(np.angle(big_l[on, :top]))
         low = _low_frequency_phase_rad(stack, member[on], ks[on])
         raw += 2 * np.pi * np.round((low - raw[:, 0]) / (2 * np.pi))[:, None]
         guess = _rows_interp(np.log(w_on[on]), np.log(grid[:top]), raw)
