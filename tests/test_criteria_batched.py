@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from harness.core.statespace import StateSpace, pade, tf2ss
-from harness.scoring.criteria._loop_rows import unwrap_rows
+from harness.scoring.criteria._loop_rows import PolynomialStack, unwrap_rows
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Response, as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
@@ -168,3 +168,18 @@ def test_row_unwrap_equals_numpys_to_the_last_bit() -> None:
         assert np.array_equal(unwrap_rows(p), np.unwrap(p, axis=1), equal_nan=True)
     smooth = np.linspace(0.0, -3.0, 500)[None, :]
     assert np.array_equal(unwrap_rows(smooth), smooth)
+
+
+def test_polynomial_stack_equals_each_systems_own_values_to_the_last_bit() -> None:
+    """Pilots of three orders and a badly scaled system at 600 frequencies spanning
+    |s| < 1 and |s| > 1, in mixed order: each pair's value is its system's own."""
+    systems = [as_rational(s) for s in (([6.0, 1.0], [0.00075, 0.02875, 0.5195, 3.17, 1.0]),
+                                        ([5.0, 1.0], [1.0, 0.0]), ([1.0], [0.2, 1.0]),
+                                        ([-1.0, 1e-3], [1e4, 3.0, 1e-2]))]  # fmt: skip
+    member = np.random.default_rng(3).integers(0, len(systems), 600)
+    s = 1j * np.logspace(-3, 3, 600)
+    log_abs, angle = PolynomialStack(systems).log10_abs_angle(member, s)
+    for k, system in enumerate(systems):
+        own = system.log10_abs_angle(s[member == k])
+        assert np.array_equal(log_abs[member == k], own[0])
+        assert np.array_equal(angle[member == k], own[1])

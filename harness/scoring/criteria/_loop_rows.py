@@ -26,7 +26,8 @@ from harness.scoring.criteria._system import Rational, refine
 class PartValues:
     """``(log10 |G|, principal angle of G in rad)`` of many systems at ``(system, s)``
     pairs: systems given in state space (no factors) of one state dimension share one
-    ``ResolventStack``; others are evaluated one by one.
+    ``ResolventStack``, those given by polynomials one ``PolynomialStack``; products
+    are evaluated one by one.
 
     Parameters
     ----------
@@ -46,7 +47,13 @@ class PartValues:
             self._group[members] = g
             self._position[members] = np.arange(len(members))
             self._stacks.append(ResolventStack([self.systems[k].resolvent for k in members]))
-        self._others = [k for k in range(len(systems)) if self._group[k] < 0]
+        polynomial = [k for k, system in enumerate(systems)
+                      if system.ss is None and not system.factors]  # fmt: skip
+        self._polys = PolynomialStack([systems[k] for k in polynomial]) if polynomial else None
+        self._poly_position = np.full(len(systems), -1)
+        self._poly_position[polynomial] = np.arange(len(polynomial))
+        self._others = [k for k in range(len(systems))
+                        if self._group[k] < 0 and self._poly_position[k] < 0]  # fmt: skip
 
     def log10_abs_angle(self, which: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Values of ``systems[which[i]]`` at ``s[i]`` for every pair i."""
@@ -58,11 +65,78 @@ class PartValues:
                 h = stack.values(self._position[which[rows]], s[rows])
                 with np.errstate(divide="ignore"):
                     log_abs[rows], angle[rows] = np.log10(np.abs(h)), np.angle(h)
+        at = self._poly_position[which]
+        rows = np.flatnonzero(at >= 0)
+        if rows.size and self._polys is not None:
+            log_abs[rows], angle[rows] = self._polys.log10_abs_angle(at[rows], s[rows])
         for k in self._others:
             rows = np.flatnonzero(which == k)
             if rows.size:
                 log_abs[rows], angle[rows] = self.systems[k].log10_abs_angle(s[rows])
         return log_abs, angle
+
+
+class PolynomialStack:
+    """``Rational.log10_abs_angle`` of many systems given by polynomials (no realization,
+    no factors) at ``(member, s)`` pairs: ``_system._log_poly``'s operations for all
+    pairs at once, each system's normalised coefficients a row left-padded with zeros
+    (Horner's values stay exact).
+
+    Parameters
+    ----------
+    systems : sequence of Rational
+    """
+
+    def __init__(self, systems: Sequence[Rational]) -> None:
+        self.num = _PolynomialRows([system.num for system in systems])
+        self.den = _PolynomialRows([system.den for system in systems])
+
+    def log10_abs_angle(self, member: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``systems[member[i]].log10_abs_angle(s[i])`` for every pair i."""
+        ln, an = self.num.log_abs_angle(member, s)
+        ld, ad = self.den.log_abs_angle(member, s)
+        return ln - ld, np.angle(np.exp(1j * (an - ad)))
+
+
+class _PolynomialRows:
+    """Polynomials (highest power first) as rows for ``PolynomialStack``."""
+
+    def __init__(self, polys: Sequence[np.ndarray]) -> None:
+        width = max(len(p) for p in polys)
+        self.q = np.zeros((len(polys), width))
+        self.reversed = np.zeros((len(polys), width))
+        self.order = np.array([len(p) - 1 for p in polys])
+        self.log_scale = np.empty(len(polys))
+        for row, p in enumerate(polys):
+            scale = float(np.max(np.abs(p)))
+            q = p / scale
+            self.q[row, width - len(p) :] = q
+            self.reversed[row, width - len(p) :] = q[::-1]
+            self.log_scale[row] = np.log10(scale)
+
+    def log_abs_angle(self, member: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``_log_poly(p_member[i], s[i])`` for every pair i."""
+        big = np.abs(s) > 1.0
+        n = self.order[member]
+        with np.errstate(divide="ignore"):
+            inv = np.where(big, 1.0 / np.where(big, s, 1.0), 0.0)
+            v_small = _horner(self.q[member], np.where(big, 0.0, s))
+            v_big = _horner(self.reversed[member], inv)
+            log_abs = np.where(
+                big,
+                n * np.log10(np.abs(np.where(big, s, 1.0))) + np.log10(np.abs(v_big)),
+                np.log10(np.abs(v_small)),
+            )
+        angle = np.where(big, n * np.angle(s) + np.angle(v_big), np.angle(v_small))
+        return log_abs + self.log_scale[member], angle
+
+
+def _horner(rows: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Row i's polynomial at ``x[i]``, as ``np.polyval`` computes it."""
+    y = np.zeros_like(x)
+    for column in rows.T:
+        y = y * x + column
+    return y
 
 
 class LoopRows:
