@@ -10,8 +10,9 @@ import pytest
 
 from harness.core.statespace import StateSpace, pade, tf2ss
 from harness.scoring.criteria._loop_rows import PolynomialStack, unwrap_rows
+from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Response, as_rational
+from harness.scoring.criteria._system import as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
 from harness.scoring.criteria.bandwidth import bandwidth_of
 from harness.scoring.criteria.gibson import phase_rate_of

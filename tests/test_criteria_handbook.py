@@ -263,7 +263,8 @@ def test_tiny_gain_is_not_a_crossing():
     """1e-320/(s+1): phase never below -90°, so no -180° crossing; gain exact in dB."""
     r = bandwidth(([1e-320], [1.0, 1.0]))
     assert math.isnan(r.omega_180_rad_s) and "no -180 deg crossing" in r.reason
-    from harness.scoring.criteria._system import Response, as_rational
+    from harness.scoring.criteria._response import Response
+    from harness.scoring.criteria._system import as_rational
 
     resp = Response(as_rational(([1e-320], [1.0, 1.0])))
     # 1e-320 is subnormal: divide in logs, as a subnormal quotient loses digits

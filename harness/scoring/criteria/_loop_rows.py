@@ -20,7 +20,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.scoring.criteria._resolvent import ResolventStack
-from harness.scoring.criteria._system import Rational, refine
+from harness.scoring.criteria._response import refine
+from harness.scoring.criteria._system import Rational
 
 
 class PartValues:

@@ -37,6 +37,14 @@ class Resolvent:
             t, u = schur(a, output="complex")
             self.t, self.ub, self.cu = np.asarray(t), u.conj().T @ self.b, self.c @ u
 
+    def negated(self) -> Resolvent:
+        """The resolvent of ``(A, B, -C, -D)``: the same Schur form, ``C U`` negated."""
+        out = Resolvent.__new__(Resolvent)
+        out.n, out.a, out.b, out.c, out.d = self.n, self.a, self.b, -self.c, -self.d
+        if self.n:
+            out.t, out.ub, out.cu = self.t, self.ub, -self.cu
+        return out
+
     def values(self, s: np.ndarray) -> np.ndarray:
         """Responses at each complex ``s`` (1-D): shape ``(len(s), p, m)``."""
         s = np.asarray(s, dtype=complex).reshape(-1)

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from harness.scoring.criteria._system import Response, refine
+from harness.scoring.criteria._response import Response, refine
 
 
 class ResponseStack:

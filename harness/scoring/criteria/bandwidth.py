@@ -44,13 +44,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from harness.scoring.criteria._system import (
-    FlatResult,
-    Response,
-    SystemLike,
-    as_rational,
-    check_delay,
-)
+from harness.scoring.criteria._response import Response
+from harness.scoring.criteria._system import FlatResult, SystemLike, as_rational, check_delay
 
 RESPONSE_TYPES = ("attitude", "rate")
 CATEGORIES = ("A", "B", "C")

@@ -37,10 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._system import (
     FlatResult,
     Rational,
-    Response,
     SystemLike,
     as_rational,
     check_delay,

@@ -34,10 +34,10 @@ import numpy as np
 
 from harness.core.memo import Memo, arrays_key
 from harness.core.statespace import StateSpace, series, tf2ss
+from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._system import (
     FlatResult,
     Rational,
-    Response,
     SystemLike,
     as_rational,
     check_delay,
@@ -160,7 +160,7 @@ def loop_analysis(
         Sign in ``p = pilot_sense K Y_p e^{-τs} (θ_c - θ)``; -1 in this harness.
     omega_range_rad_s : (float, float), optional
         Frequencies searched for crossings (rad/s); default from the loop's poles, zeros
-        and delay (``_system.system_range``).
+        and delay (``_response.system_range``).
 
     Returns
     -------

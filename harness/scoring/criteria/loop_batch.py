@@ -13,15 +13,13 @@ import numpy as np
 
 from harness.core.memo import arrays_key
 from harness.scoring.criteria._loop_rows import LoopRows
+from harness.scoring.criteria._response import frequency_grid, log_grid, system_range
 from harness.scoring.criteria._system import (
     Rational,
     SystemLike,
     as_rational,
     check_delay,
     check_positive,
-    frequency_grid,
-    log_grid,
-    system_range,
 )
 from harness.scoring.criteria.loop import (
     _PILOTS,

@@ -36,13 +36,13 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from harness.core.statespace import pade
+from harness.scoring.criteria._response import log_grid
 from harness.scoring.criteria._system import (
     FlatResult,
     SystemLike,
     as_rational,
     check_delay,
     check_positive,
-    log_grid,
 )
 
 # set: (Level-1 polyline, Level-2 polyline), points (compensation deg, peak dB)

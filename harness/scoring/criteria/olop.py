@@ -32,9 +32,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._system import (
     FlatResult,
-    Response,
     SystemLike,
     as_rational,
     check_delay,

@@ -12,8 +12,9 @@ import numpy as np
 from scipy.optimize import brentq
 
 from harness.core.memo import Memo, arrays_key
+from harness.scoring.criteria._response import Response, refine
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Rational, Response, as_rational, refine
+from harness.scoring.criteria._system import Rational, as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
 from harness.scoring.criteria.bandwidth import BandwidthResult
 from harness.scoring.criteria.cap import cap_from_longitudinal, short_period

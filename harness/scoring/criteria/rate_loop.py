@@ -23,7 +23,7 @@ import numpy as np
 from harness.core.memo import Memo, arrays_key
 from harness.scoring.criteria._loop_rows import unwrap_rows
 from harness.scoring.criteria._resolvent import Resolvent
-from harness.scoring.criteria._system import log_grid, refine
+from harness.scoring.criteria._response import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
 
 OLOP_RANGE_RAD_S = (1e-2, 1e2)  # as ``olop``'s default
