@@ -122,3 +122,26 @@ def test_the_public_loop_hands_python_control_the_same_model():
     np.testing.assert_allclose(control.evalfr(theta_per_cmd.to_control(), s[0]),
                                theta_per_cmd(s[0]), rtol=1e-12)  # fmt: skip
     np.testing.assert_allclose(theta_per_cmd.to_control()(s), theta_per_cmd(s), rtol=1e-12)
+
+
+def test_realization_polynomials_and_negated_resolvent_equal_their_constructions():
+    """``_ss2tf`` gives scipy's ``ss2tf`` polynomials bit for bit (1 to 8 states, with
+    and without a feedthrough, and a static gain), and ``Resolvent.negated`` the values
+    of the resolvent of ``(A, B, -C, -D)`` bit for bit, on both of its paths."""
+    from scipy.signal import ss2tf
+
+    from harness.scoring.criteria._system import _ss2tf
+
+    rng = np.random.default_rng(5)
+    for n in range(1, 9):
+        for feedthrough in (0.0, 0.7):
+            a, b, c = rng.normal(size=(n, n)), rng.normal(size=(n, 1)), rng.normal(size=(1, n))
+            d = np.array([[feedthrough]])
+            num, den = ss2tf(a, b, c, d)
+            ours = _ss2tf(a, b, c, d)
+            assert np.array_equal(ours[0], num[0]) and np.array_equal(ours[1], den)
+            for w in (np.logspace(-2, 2, 40), np.array([0.3, 3.0])):
+                got = Resolvent(a, b, c, d).negated().values(1j * w)
+                assert np.array_equal(got, Resolvent(a, b, -c, -d).values(1j * w))
+    gain = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.array([[2.0]]))
+    assert float(_ss2tf(*gain)[0]) == 2.0
