@@ -21,8 +21,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
-from harness.scoring.criteria._resolvent import Resolvent, hessenberg_solve
-from harness.scoring.criteria._system import log_grid, refine
+from harness.scoring.criteria._loop_rows import unwrap_rows
+from harness.scoring.criteria._resolvent import Resolvent
+from harness.scoring.criteria._response import log_grid, refine
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
 
 OLOP_RANGE_RAD_S = (1e-2, 1e2)  # as ``olop``'s default
@@ -130,8 +131,7 @@ class RateLoopStack:
     def parts_grid(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of every vehicle at the grid ``omega`` (rad/s): G ``(2, 2, V, F)``
         (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)``. G of each distinct aircraft
-        once (``ServoParts``), those not yet known in chunks of a few tens of MB
-        (``hessenberg_solve`` over vehicles and frequencies at once)."""
+        once (``ServoParts``, its ``Resolvent``)."""
         omega = np.asarray(omega, float)
         s = 1j * omega
         key = omega.tobytes()
@@ -143,23 +143,9 @@ class RateLoopStack:
                 todo.append(servo)
             else:
                 got[id(servo)] = kept
-        n = self.a.shape[1]
-        chunk = max(1, _CHUNK_ELEMENTS // max(1, n * n * s.size))
-        for lo in range(0, len(todo), chunk):
-            part = todo[lo : lo + chunk]
-            k = len(part)
-            h = np.stack([servo.resolvent.h for servo in part], axis=-1)  # (n, n, k)
-            m = np.empty((n, n, k, s.size), dtype=complex)
-            m[...] = -h[..., None]
-            m[np.arange(n), np.arange(n)] += s
-            x = np.empty((n, 2, k, s.size), dtype=complex)
-            x[...] = np.stack([servo.resolvent.hb for servo in part], axis=-1)[..., None]
-            y = hessenberg_solve(m.reshape(n, n, -1), x.reshape(n, 2, -1))
-            y = np.moveaxis(y.reshape(n, 2, k, s.size), (2, 3), (0, 1))  # (k, F, n, 2)
-            ch = np.stack([servo.resolvent.ch for servo in part])  # (k, 2, n)
-            g_part = np.moveaxis(ch[:, None] @ y, (2, 3), (0, 1))  # (2, 2, k, F)
-            for i, servo in enumerate(part):
-                got[id(servo)] = servo.on_grid.put(key, g_part[:, :, i].copy())
+        for servo in todo:
+            g_servo = np.moveaxis(servo.resolvent.values(s), 0, -1)  # (2, 2, F)
+            got[id(servo)] = servo.on_grid.put(key, g_servo)
         g = np.stack([got[id(servo)] for servo in self.servos], axis=2)
         return g, self._pilot_paths_grid(s)
 
@@ -186,6 +172,14 @@ class RateLoopStack:
         """``(L, F)`` of row i (vehicle ``member[i]`` at gain ``gains[i]``) at every grid
         frequency ``omega`` (rad/s): ``(R, F)`` each."""
         g, p = self.parts_grid(omega)
+        per = member.size // max(1, p.shape[0])
+        if per * p.shape[0] == member.size and np.array_equal(
+            member, np.arange(member.size) // per
+        ):
+            # every vehicle's gains in a row: broadcast its parts over them, no gather
+            ks = np.asarray(gains, float).reshape(p.shape[0], per, 1)
+            big_l, big_f = _closed(g[:, :, :, None], p[:, None], ks)
+            return big_l.reshape(member.size, -1), big_f.reshape(member.size, -1)
         return _closed(g[:, :, member], p[member], np.asarray(gains, float)[:, None])
 
     def loops_at(
@@ -196,16 +190,14 @@ class RateLoopStack:
         return _closed(g, p, np.asarray(gains, float))
 
 
-_CHUNK_ELEMENTS = 2_000_000  # complex entries of one chunk's elimination (32 MB)
-
-
 def _closed(g: np.ndarray, p: np.ndarray, gains: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(L, F)`` from the gain-free parts (module docstring); ``gains`` broadcasts
     against ``p``."""
     (g_tv, g_tr), (g_xv, g_xr) = g
     kp = gains * p
     closing = 1.0 + kp * g_tr
-    return -(g_xv * closing - kp * g_xr * g_tv) / closing, kp * g_xr / closing
+    kp_xr = kp * g_xr
+    return -(g_xv * closing - kp_xr * g_tv) / closing, kp_xr / closing
 
 
 def _padded(polys: Sequence[np.ndarray]) -> np.ndarray:
@@ -224,6 +216,15 @@ def _rows_polyval(coeffs: np.ndarray, s: np.ndarray) -> np.ndarray:
     for column in coeffs.T:
         y = y * s + column.reshape(-1, *([1] * (s.ndim - 1)))
     return y
+
+
+def _rows_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(x[i], xp, fp[i])`` of every row i, by one ``np.interp`` (each row's
+    ``xp`` shifted to a span of its own); ``x[i]`` within ``xp``'s ends."""
+    span = float(xp[-1] - xp[0]) + 1.0
+    shift = np.arange(fp.shape[0]) * span
+    keyed = (xp - xp[0] + shift[:, None]).reshape(-1)
+    return np.interp(x - xp[0] + shift, keyed, fp.reshape(-1))
 
 
 def _low_frequency_phase_rad(
@@ -293,8 +294,8 @@ def _olop_rows(
     grid = log_grid(*OLOP_RANGE_RAD_S, per_decade=400)
     big_l, big_f = stack.loops_grid(member, ks, grid)
     with np.errstate(divide="ignore"):
-        vals = np.log(grid * np.abs(big_f / (1.0 + big_l)) * scale[:, None])
-    hit: np.ndarray = np.asarray(vals >= 0)
+        ratio = grid * np.abs(big_f / (1.0 + big_l)) * scale[:, None]
+    hit: np.ndarray = np.asarray(ratio >= 1.0)  # log(ratio) >= 0, the log only where read
     first = np.argmax(hit, axis=1)
     onset: np.ndarray = np.asarray(hit.any(axis=1))
     w_on = grid[first].astype(float)
@@ -307,16 +308,18 @@ def _olop_rows(
             lw, fw = stack.loops_at(m_in, k_in, w)
             return np.log(w * np.abs(fw / (1.0 + lw)) * s_in)
 
-        w_on[rows] = refine(log_ratio, grid[i - 1], grid[i], vals[rows, i - 1], vals[rows, i])
+        with np.errstate(divide="ignore"):
+            f_lo, f_hi = np.log(ratio[rows, i - 1]), np.log(ratio[rows, i])
+        w_on[rows] = refine(log_ratio, grid[i - 1], grid[i], f_lo, f_hi)
     on = np.flatnonzero(onset)
     phase_deg = np.full(ks.size, np.nan)
     gain_db = np.full(ks.size, np.nan)
     if on.size:
-        raw = np.unwrap(np.angle(big_l[on]), axis=1)
+        top = int(first[on].max()) + 1  # the phase is read up to the last onset only
+        raw = unwrap_rows(np.angle(big_l[on, :top]))
         low = _low_frequency_phase_rad(stack, member[on], ks[on])
         raw += 2 * np.pi * np.round((low - raw[:, 0]) / (2 * np.pi))[:, None]
-        guess = np.array([np.interp(np.log(w_on[r]), np.log(grid), raw[j])
-                          for j, r in enumerate(on)])  # fmt: skip
+        guess = _rows_interp(np.log(w_on[on]), np.log(grid[:top]), raw)
         l_on = stack.loops_at(member[on], ks[on], w_on[on])[0]
         phase = np.angle(l_on)
         phase_deg[on] = np.rad2deg(phase + 2 * np.pi * np.round((guess - phase) / (2 * np.pi)))
