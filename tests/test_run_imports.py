@@ -36,6 +36,8 @@ def test_a_resume_with_nothing_to_fly_imports_no_control_matplotlib_or_rerun(
     code, _, err = cli("run", path, "--out", out, "--quiet", "--workers", "1")
     assert code == 0, err
     assert len(list((out / "recordings").glob("*.rrd"))) == 1  # the PIO run recorded
+    # an edited file (a comment) is validated again: the full path, not the remembered answer
+    path.write_text(CAMPAIGN + "# edited\n")
     args = ["run", str(path), "--out", str(out), "--quiet"]
     done = subprocess.run([sys.executable, "-c", RESUME, *args], capture_output=True,
                           text=True, timeout=300)  # fmt: skip

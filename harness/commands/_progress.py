@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import sys
 from typing import Any
 
+from harness.commands._bar import open_bar, tell_resumed
 from harness.execution.execute import Progress
 
 
@@ -15,12 +15,10 @@ class Bar(Progress):
         self._bar: Any = None
 
     def resumed(self, stored: int, to_fly: int) -> None:
-        print(f"resuming: {stored} stored, {to_fly} to fly", file=sys.stderr)
+        tell_resumed(stored, to_fly)
 
     def start(self, name: str, total: int) -> None:
-        from tqdm import tqdm
-
-        self._bar = tqdm(total=total, unit="run", desc=name, dynamic_ncols=True)
+        self._bar = open_bar(name, total)
 
     def advance(self, done: int, failed: int) -> None:
         self._bar.update(done)

@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from harness.commands._resume import Answer
 
 EXIT_ALL_FAILED = 1  # every run of the campaign failed (an error, not a result)
 
@@ -28,32 +32,66 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from harness.commands import _resume
+    from harness.commands._typed import tell_activate
+
+    answer = _resume.replay(args)  # the same command after it finished: nothing to fly
+    if answer is None:
+        answer = fly(args)
+    else:
+        replayed(answer, args.quiet)
+    if answer.error:
+        print(answer.error, file=sys.stderr)
+        return EXIT_ALL_FAILED
+    tell_activate()
+    return 0
+
+
+def fly(args: argparse.Namespace) -> Answer:
+    """Load and validate the campaign, fly what its store lacks and print the summary;
+    the answer is remembered for the next run of the same command."""
     from harness import api
+    from harness.commands import _resume
     from harness.commands._compile import NOTE, kernels_compiled
-    from harness.commands._disk import warn_recordings
+    from harness.commands._disk import recordings_warning
     from harness.commands._flightgear import live_view, stream_stored_run
     from harness.commands._progress import Bar
-    from harness.commands._typed import tell_activate
     from harness.outputs.summary import summary_lines
 
     campaign = api.load_campaign(args.campaign, yes=args.yes)
     # Checked and resolved before anything is written; a viewing option, never a result.
     view = live_view(campaign, args.flightgear) if args.flightgear else None
     out = args.out or Path("out") / campaign.name
-    warn_recordings(campaign, out)
+    warning = recordings_warning(campaign, out)
+    if warning:
+        print(warning, file=sys.stderr)
     bar = False if args.quiet else Bar()
     if not kernels_compiled():
         print(NOTE, file=sys.stderr, flush=True)
     table = api.run(campaign, out, args.workers, args.dask, bar, fresh=args.fresh,
                     yes=args.yes).table  # fmt: skip
-    print("\n".join(summary_lines(table, out)))
+    error = None
+    if not table.empty and (table["status"] == "failed").all():
+        first = str(table["reason"].iloc[0]) if "reason" in table else ""
+        error = f"error: every run failed ({len(table)} of {len(table)}); the first: {first}"
+    answer = _resume.Answer(campaign.name, len(table), warning, summary_lines(table, out), error)
+    print("\n".join(answer.lines))
     if view is not None and not table.empty:
         print(f"streaming the run to FlightGear at {view.host}:{view.port}, at real time")
         stream_stored_run(view, out, str(table["run_id"].iloc[0]))
-    if not table.empty and (table["status"] == "failed").all():
-        first = str(table["reason"].iloc[0]) if "reason" in table else ""
-        print(f"error: every run failed ({len(table)} of {len(table)}); the first: {first}",
-              file=sys.stderr)  # fmt: skip
-        return EXIT_ALL_FAILED
-    tell_activate()
-    return 0
+    _resume.remember(args, out, campaign.keys.plugins, answer)
+    return answer
+
+
+def replayed(answer: Answer, quiet: bool) -> None:
+    """Print what the full path prints when it finds nothing to fly: the disk warning,
+    the resume line and an empty bar (without ``--quiet``), the summary."""
+    if answer.warning:
+        print(answer.warning, file=sys.stderr)
+    if not quiet:
+        from harness.commands._bar import open_bar, tell_resumed
+
+        if answer.stored:
+            tell_resumed(answer.stored, 0)
+        open_bar(answer.name, 0).close()
+    print("\n".join(answer.lines))
