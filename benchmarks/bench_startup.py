@@ -1,9 +1,12 @@
 """Start-up as typed: ``harness --help``, every sub-command's ``--help``, ``harness plan``
-on every committed campaign, and a pytest session that collects no campaign file (with
-and without the harness plugin), each a fresh process, best and median of a few.
+on every committed campaign, a pytest session that collects no campaign file (with and
+without the harness plugin), and ``harness run`` of paper_stage1 again once it has
+finished (as it is, and after an edit of the file that changes no run: validated
+again), each a fresh process, best and median of a few.
 
 Targets (issue 11): ``--help`` under 0.5 s, ``plan`` under 1.5 s, the pytest plugin
-under 0.3 s on top of a session without it.
+under 0.3 s on top of a session without it; (issue 19) the resume that flies nothing
+under 1 s.
 Run: ``.venv/bin/python benchmarks/bench_startup.py``.
 """
 
@@ -36,6 +39,29 @@ def timed(args: list[str], cwd: Path) -> tuple[float, float]:
     return min(times), statistics.median(times)
 
 
+def resumes(py: str, tmp: Path) -> list[tuple[str, float, float, float]]:
+    """``harness run paper_stage1`` again after it finished: as it is (the remembered
+    answer), and after an edit that changes no run (a comment, a new one every time:
+    the file is validated again and the store read, nothing flies)."""
+    campaign, out = tmp / "paper_stage1.yaml", tmp / "out"
+    text = (REPO / "campaigns" / "paper_stage1.yaml").read_text()
+    campaign.write_text(text)
+    args = [py, "-m", "harness.cli", "run", str(campaign), "--out", str(out), "--quiet"]
+    subprocess.run(args, cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)}, check=True,
+                   capture_output=True)  # fmt: skip
+    rows = [("harness run paper_stage1 (resume, nothing to fly)", *timed(args, REPO), 1.0)]
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    times = []
+    for i in range(REPEATS):
+        campaign.write_text(f"{text}# edit {i}\n")
+        start = time.perf_counter()
+        subprocess.run(args, cwd=REPO, env=env, check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    rows.append(("harness run paper_stage1 (resume after an edit)", min(times),
+                 statistics.median(times), float("nan")))  # fmt: skip
+    return rows
+
+
 def main() -> None:
     py = sys.executable
     rows: list[tuple[str, float, float, float]] = []
@@ -53,6 +79,8 @@ def main() -> None:
         with_plugin = timed(base, Path(tmp))
     rows.append(("pytest, no harness plugin", *without, float("nan")))
     rows.append(("pytest, harness plugin", *with_plugin, without[1] + 0.3))
+    with tempfile.TemporaryDirectory() as tmp:
+        rows += resumes(py, Path(tmp))
     print(f"{'as typed':<38}{'best s':>8}{'median s':>10}{'target s':>10}")
     for name, best, median, target in rows:
         print(f"{name:<38}{best:>8.2f}{median:>10.2f}{target:>10.2f}")

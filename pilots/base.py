@@ -25,10 +25,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from harness.core.config import Section
 from harness.core.errors import UserError
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.core.statespace import tf2ss, zoh
 

@@ -56,3 +56,37 @@ def test_the_constants_the_parser_repeats_agree_with_their_modules():
     assert rover.THRESHOLDS == tuple(scoring.RoverThresholds.model_fields)
     assert rover.Q_UNITS == tuple(scoring.Q_UNITS)
     assert rover.CMD_SENSES == tuple(scoring.CMD_SENSES)
+
+
+def test_validating_a_campaign_imports_no_numba():
+    """The blocks' modules hold the config sections; their kernels load numba when they
+    are first called, not when a campaign is validated (``harness.core.jit``)."""
+    got = imported_after(
+        "from harness.campaign.campaign_file import load_campaign\n"
+        "load_campaign('campaigns/paper_stage1.yaml')\n"
+        "load_campaign('campaigns/piezo_table1.yaml')\n"
+        "import harness.execution.execute"
+    )
+    assert "pydantic" in got
+    assert "numba" not in got
+
+
+def test_a_lazy_kernel_is_numba_kernel_and_calls_kernels_it_names():
+    """A kernel calling other kernels (the ROVER detector's inlined helpers) compiles
+    with real dispatchers in place, and computes what the plain Python function does."""
+    code = (
+        "import numpy as np\n"
+        "from harness.scoring import rover_kernel as rk\n"
+        "lazy = rk.rover_kernel\n"
+        "assert lazy.signatures == []\n"
+        "s = rk.new_state(1)[0][0, 0].copy()\n"
+        "x = np.sin(np.linspace(0.0, 20.0, 400))\n"
+        "compiled = [rk.detect(s, 0.05 * i, v, 0.1) for i, v in enumerate(x)]\n"
+        "import numba\n"
+        "assert isinstance(rk.detect, numba.core.registry.CPUDispatcher)\n"
+        "s2 = rk.new_state(1)[0][0, 0].copy()\n"
+        "plain = [rk.detect.py_func(s2, 0.05 * i, v, 0.1) for i, v in enumerate(x)]\n"
+        "assert compiled == plain and any(compiled), (compiled, plain)\n"
+        "assert isinstance(rk._confirm, numba.core.registry.CPUDispatcher)\n"
+    )
+    assert "numba" in imported_after(code)

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from pydantic import Field
 
 from harness.core.config import Section
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.scoring.actuation import ActuatorLimits
 

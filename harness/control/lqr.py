@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import njit
 from pydantic import Field, field_validator
 
 from harness.core.config import Section
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.plants.linear.model import LinearModel
 

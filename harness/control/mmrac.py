@@ -30,10 +30,10 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from numba import njit
 from pydantic import Field, field_validator
 
 from harness.control.lqr import LQRConfig, Servo, design_servo
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.core.statespace import zoh_matrices
 from harness.plants.linear.model import LinearModel

@@ -11,8 +11,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from harness.core.jit import njit
 from harness.scoring.columns import ACTUATION_COLUMNS, names
 
 COLUMNS = names(ACTUATION_COLUMNS)

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from harness.core.jit import njit
 
 SIG_Q = 0
 SIG_P = 1
@@ -80,7 +81,7 @@ def new_state(n: int) -> tuple[np.ndarray, np.ndarray]:
     return det, mem
 
 
-@numba.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_DIR] = direction
     s[D_EXT_X] = x
@@ -91,7 +92,7 @@ def _start_extreme(s: np.ndarray, direction: float, t: float, x: float) -> None:
     s[D_HAS_AFT] = 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def _confirm(s: np.ndarray, t: float) -> None:
     """Record the running extreme as a peak, refined by a parabola through 3 samples."""
     d = s[D_DIR]
@@ -126,7 +127,7 @@ def _confirm(s: np.ndarray, t: float) -> None:
     s[D_CONF_T] = t
 
 
-@numba.njit(cache=True, inline="always")
+@njit(cache=True, inline="always")
 def detect(s: np.ndarray, t: float, x: float, deadband: float) -> int:
     """Feed one sample to a peak detector.
 
@@ -165,7 +166,7 @@ def detect(s: np.ndarray, t: float, x: float, deadband: float) -> int:
     return found
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def rover_kernel(
     time_s: np.ndarray,
     cmd: np.ndarray,
@@ -238,7 +239,7 @@ def rover_kernel(
                 flags[k, 4, j] = on
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def on_runs(flag, n_valid, first, count, runs):
     """Runs of on-samples of ``flag`` (m, n) bool per member, over its first ``n_valid``:
     ``first[j]`` the first on-sample (-1: none), ``count[j]`` how many, and ``runs``
@@ -271,7 +272,7 @@ def on_runs(flag, n_valid, first, count, runs):
     return n_runs
 
 
-@numba.njit(cache=True)
+@njit(cache=True)
 def flagged_time(time_s, flags, n_valid, on_s, total_s):
     """Per member, the time each flag is on and the time that counts (s): sample ``k``
     weighs ``t[k+1] - t[k]`` up to the member's last sample (which weighs nothing), summed

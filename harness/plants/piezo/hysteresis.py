@@ -14,9 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from harness.core.errors import UserError
+from harness.core.jit import njit
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.plants.piezo.config import PlantConfig
 from harness.plants.piezo.hysteresis import PIModel

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from harness.core.jit import njit
 from harness.core.simulation import Block, Inputs
 from harness.plants.piezo.config import ReferenceConfig
 
