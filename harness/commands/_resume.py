@@ -93,15 +93,26 @@ def replay(args: argparse.Namespace) -> Answer | None:
         return None
 
 
-def remember(args: argparse.Namespace, out: Path, plugins: list[str], answer: Answer) -> None:
-    """Write ``answer`` for a later ``replay`` (nothing for a campaign with plugins, or
-    when the folder cannot be written: the next run is then a full one)."""
-    if plugins or not eligible(args):
+def campaign_bytes(args: argparse.Namespace) -> bytes | None:
+    """The campaign file as the full path is about to read it (None: unreadable)."""
+    try:
+        return Path(args.campaign).read_bytes()
+    except OSError:
+        return None
+
+
+def remember(
+    args: argparse.Namespace, text: bytes | None, out: Path, plugins: list[str], answer: Answer
+) -> None:
+    """Write ``answer`` for a later ``replay``, keyed by ``text`` (the file's bytes read
+    before it was loaded). Nothing when the file changed since (the answer is of what
+    was loaded), for a campaign with plugins, or when the folder cannot be written: the
+    next run is then a full one."""
+    if text is None or plugins or not eligible(args):
         return
     try:
-        text = Path(args.campaign).read_bytes()
         with _shared_lock(out) as locked:
-            if not locked:
+            if not locked or Path(args.campaign).read_bytes() != text:
                 return
             record = {"version": VERSION, "key": _key(args, text, out), "answer": asdict(answer)}
             tmp = out / f".{RECORD_NAME}.{os.getpid()}.partial"

@@ -58,6 +58,7 @@ def fly(args: argparse.Namespace) -> Answer:
     from harness.commands._progress import Bar
     from harness.outputs.summary import summary_lines
 
+    text = _resume.campaign_bytes(args)  # what the answer will be remembered under
     campaign = api.load_campaign(args.campaign, yes=args.yes)
     # Checked and resolved before anything is written; a viewing option, never a result.
     view = live_view(campaign, args.flightgear) if args.flightgear else None
@@ -79,7 +80,7 @@ def fly(args: argparse.Namespace) -> Answer:
     if view is not None and not table.empty:
         print(f"streaming the run to FlightGear at {view.host}:{view.port}, at real time")
         stream_stored_run(view, out, str(table["run_id"].iloc[0]))
-    _resume.remember(args, out, campaign.keys.plugins, answer)
+    _resume.remember(args, text, out, campaign.keys.plugins, answer)
     return answer
 
 
