@@ -47,17 +47,16 @@ def resumes(py: str, tmp: Path) -> list[tuple[str, float, float, float]]:
     text = (REPO / "campaigns" / "paper_stage1.yaml").read_text()
     campaign.write_text(text)
     args = [py, "-m", "harness.cli", "run", str(campaign), "--out", str(out), "--quiet"]
-    subprocess.run(args, cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)}, check=True,
-                   capture_output=True)  # fmt: skip
-    rows = [("harness run paper_stage1 (resume, nothing to fly)", *timed(args, REPO), 1.0)]
     env = {**os.environ, "PYTHONPATH": str(REPO)}
+    subprocess.run(args, cwd=REPO, env=env, check=True, capture_output=True)  # flies it
+    rows = [("harness run paper_stage1 again", *timed(args, REPO), 1.0)]
     times = []
     for i in range(REPEATS):
         campaign.write_text(f"{text}# edit {i}\n")
         start = time.perf_counter()
         subprocess.run(args, cwd=REPO, env=env, check=True, capture_output=True)
         times.append(time.perf_counter() - start)
-    rows.append(("harness run paper_stage1 (resume after an edit)", min(times),
+    rows.append(("harness run paper_stage1, file edited", min(times),
                  statistics.median(times), float("nan")))  # fmt: skip
     return rows
 
