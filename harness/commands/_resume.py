@@ -37,6 +37,9 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from harness.core.atomic import write_text
+from harness.core.errors import UserError
+
 RECORD_NAME = ".harness.resume.json"
 LOCK_NAME = ".harness.lock"  # the store's writer lock (``harness.execution.store``)
 STORE_FILES = ("results.sqlite", "results.sqlite-wal", "results.parquet", "results.csv",
@@ -115,10 +118,8 @@ def remember(
             if not locked or Path(args.campaign).read_bytes() != text:
                 return
             record = {"version": VERSION, "key": _key(args, text, out), "answer": asdict(answer)}
-            tmp = out / f".{RECORD_NAME}.{os.getpid()}.partial"
-            tmp.write_text(json.dumps(record), encoding="utf-8")
-            os.replace(tmp, out / RECORD_NAME)
-    except OSError:
+            write_text(out / RECORD_NAME, json.dumps(record))  # whole, or none at all
+    except (OSError, UserError):
         return
 
 
