@@ -84,7 +84,7 @@ def replay(args: argparse.Namespace) -> Answer | None:
         return None
     try:
         text = Path(args.campaign).read_bytes()
-        out = _out(args, text)
+        out = out_dir(args, text)
         if out is None or not os.access(out, os.W_OK | os.X_OK):
             return None  # a folder the full path refuses to run into (a read-only medium)
         record = json.loads((out / RECORD_NAME).read_text(encoding="utf-8"))
@@ -123,7 +123,7 @@ def remember(
         return
 
 
-def _out(args: argparse.Namespace, text: bytes) -> Path | None:
+def out_dir(args: argparse.Namespace, text: bytes) -> Path | None:
     """``--out``, else ``out/<name>`` with the name read from the file (a record there
     holds the key of these very bytes, so a name the full path would refuse has none)."""
     if args.out is not None:

@@ -56,21 +56,38 @@ def fly(args: argparse.Namespace) -> Answer:
     from harness.commands._disk import recordings_warning
     from harness.commands._flightgear import live_view, stream_stored_run
     from harness.commands._progress import Bar
+    from harness.commands._warm import early_workers
     from harness.outputs.summary import summary_lines
 
     text = _resume.campaign_bytes(args)  # what the answer will be remembered under
-    campaign = api.load_campaign(args.campaign, yes=args.yes)
-    # Checked and resolved before anything is written; a viewing option, never a result.
-    view = live_view(campaign, args.flightgear) if args.flightgear else None
-    out = args.out or Path("out") / campaign.name
-    warning = recordings_warning(campaign, out)
-    if warning:
-        print(warning, file=sys.stderr)
-    bar = False if args.quiet else Bar()
-    if not kernels_compiled():
-        print(NOTE, file=sys.stderr, flush=True)
-    table = api.run(campaign, out, args.workers, args.dask, bar, fresh=args.fresh,
-                    yes=args.yes).table  # fmt: skip
+    guess = _resume.out_dir(args, text) if text is not None else None
+    with early_workers(args, text, guess) as started:
+        campaign = api.load_campaign(args.campaign, yes=args.yes)
+        # Checked and resolved before anything is written; a viewing option, never a result.
+        view = live_view(campaign, args.flightgear) if args.flightgear else None
+        out = args.out or Path("out") / campaign.name
+        warning = recordings_warning(campaign, out)
+        if warning:
+            print(warning, file=sys.stderr)
+        bar = None if args.quiet else Bar()
+        if not kernels_compiled():
+            print(NOTE, file=sys.stderr, flush=True)
+        from harness.execution.execute import Options, run_campaign
+        from harness.outputs.recording_policy import RECORDER
+
+        if out != guess or campaign.keys.plugins:
+            started = None  # another folder, or code the early workers do not know
+        options = Options(
+            out,
+            workers=args.workers,
+            dask=args.dask,
+            fresh=args.fresh,
+            yes=args.yes,
+            progress=bar,
+            recorder=RECORDER,
+            started=started,
+        )
+        table = run_campaign(campaign, options)  # what ``api.run`` does, on these workers
     error = None
     if not table.empty and (table["status"] == "failed").all():
         first = str(table["reason"].iloc[0]) if "reason" in table else ""

@@ -77,6 +77,7 @@ class Options:
     progress: Progress | None = None  # told of every finished task; None: silent
     max_batch: int = MAX_BATCH  # members per simulation; 1 flies every run on its own
     recorder: Recorder | None = None  # writes a run's recording (the campaign's record:)
+    started: Workers | None = None  # local workers the caller started (and stops)
 
 
 class Recorder(Protocol):
@@ -188,7 +189,7 @@ class _Pool:
     ) -> None:
         self.stack, self.workers = stack, workers
         self.modules = _worker_modules(campaign)
-        self._started: Workers | None = None
+        self._started: Workers | None = options.started
 
     def _local(self, n_items: int) -> Workers | None:
         if self._started is None and (self.workers == 1 or n_items <= 1):
