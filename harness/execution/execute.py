@@ -15,7 +15,7 @@ from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import pandas as pd
 
@@ -34,18 +34,29 @@ from harness.execution.onset import (
     resolve_onsets,
 )
 from harness.execution.runner import MAX_BATCH, Outcome, batches, fly_batches
-from harness.execution.store import ResultsStore
+from harness.execution.store import ResultsStore, encode_row
 from harness.execution.workers import Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
 
 
 @dataclass(frozen=True)
 class Task:
-    """Runs of one structure for one worker: specs as JSON (cheap to ship), flown as
-    batches of at most ``max_batch`` members."""
+    """Runs of one structure for one worker, flown as batches of at most ``max_batch``
+    members. The specs travel pickled, as the validated objects they are: cheaper to
+    ship than JSON a worker would parse and validate again."""
 
-    specs: list[str]
+    specs: list[RunSpec]
     max_batch: int = MAX_BATCH
+
+
+class Flown(NamedTuple):
+    """One finished run as a task sends it back: what the store keeps, encoded by the
+    worker (``ResultsStore.add_encoded``), and its status."""
+
+    run_id: str
+    status: str
+    spec_json: str
+    row_json: str
 
 
 class Progress:
@@ -142,10 +153,10 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             progress.start(campaign.name, len(pending))
             failed = 0
             try:
-                for rows in results:
-                    store.add_many(rows)
-                    failed += sum(row["status"] != "ok" for _, row in rows)
-                    progress.advance(len(rows), failed)
+                for flown in results:
+                    store.add_encoded((f.run_id, f.spec_json, f.row_json) for f in flown)
+                    failed += sum(f.status != "ok" for f in flown)
+                    progress.advance(len(flown), failed)
             finally:
                 progress.close()
         store.export(order=ids)
@@ -258,21 +269,22 @@ def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -
         size = math.ceil(len(group) / chunks)
         for start in range(0, len(group), size):
             idx = group[start : start + size]
-            tasks.append(Task([specs[i].model_dump_json() for i in idx], max_batch))
+            tasks.append(Task([specs[i] for i in idx], max_batch))
     return tasks
 
 
-def fly_task(
-    task: Task, out: str, record: str, recorder: Recorder | None = None
-) -> list[tuple[str, dict[str, Any]]]:
-    """Fly one task (in a worker) and return ``(spec JSON, row)`` per run; ``recorder``
-    writes the recordings the campaign's ``record`` policy asks for."""
-    specs = [RunSpec.model_validate_json(t) for t in task.specs]
-    rows: dict[int, tuple[str, dict[str, Any]]] = {}
+def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None) -> list[Flown]:
+    """Fly one task (in a worker) and return each run as the store keeps it, in the
+    task's order; ``recorder`` writes the recordings the campaign's ``record`` policy
+    asks for (before the run is returned: a stored run has its recording)."""
+    specs = task.specs
+    flown: dict[int, Flown] = {}
     # Records are reused batch to batch: each is recorded before the next batch flies.
     for done in fly_batches(specs, task.max_batch, reuse_records=True):
         for i, outcome in done:
             if recorder is not None and record != "none":
                 recorder(outcome, Path(out), record)
-            rows[i] = (task.specs[i], outcome.row)
-    return [rows[i] for i in range(len(specs))]
+            row = outcome.row
+            flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
+                             encode_row(row))  # fmt: skip
+    return [flown[i] for i in range(len(specs))]

@@ -141,9 +141,14 @@ class ResultsStore:
 
     def add_many(self, runs: Iterable[tuple[str, dict[str, Any]]]) -> None:
         """Store finished runs, given as ``(spec JSON, row)``, in one transaction."""
+        self.add_encoded([(row["run_id"], spec, encode_row(row)) for spec, row in runs])
+
+    def add_encoded(self, runs: Iterable[tuple[str, str, str]]) -> None:
+        """Store finished runs, given as ``(run id, spec JSON, row JSON)`` (the row as
+        ``encode_row`` writes it; a worker encodes its own), in one transaction."""
         values = []
-        for spec_json, row in runs:
-            values.append((row["run_id"], self._seq, spec_json, json.dumps(row, default=_plain)))
+        for run_id, spec_json, row_json in runs:
+            values.append((run_id, self._seq, spec_json, row_json))
             self._seq += 1
         if values:
             self._write(lambda db: db.executemany(
@@ -421,6 +426,11 @@ def _connect(path: Path, create: bool = True, uri: str | None = None) -> sqlite3
             f"{terminal(path)} is not a readable harness results store ({exc}); move it "
             "away or delete it, then run the campaign again"
         ) from None
+
+
+def encode_row(row: dict[str, Any]) -> str:
+    """A result row as the store keeps it (JSON; numpy scalars as Python numbers)."""
+    return json.dumps(row, default=_plain)
 
 
 def _run_id(row: dict[str, Any]) -> str:
