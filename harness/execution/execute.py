@@ -24,6 +24,7 @@ from harness.campaign.onset_config import OnsetConfig
 from harness.campaign.spec import RunSpec
 from harness.core.errors import UserError
 from harness.execution.dask_pool import DaskPool
+from harness.execution.later import Later
 from harness.execution.onset import (
     ONSET_TABLE,
     OnsetResult,
@@ -95,7 +96,11 @@ class Recorder(Protocol):
     layer's ``recording_policy.RECORDER``): picklable; it imports its writer (Rerun, half
     a second) on its first recording, so a worker that records nothing never does."""
 
-    def __call__(self, outcome: Outcome, out: Path, policy: str) -> Path | None: ...
+    def __call__(
+        self, outcome: Outcome, out: Path, policy: str, later: Later | None = None
+    ) -> Path | None:
+        """Write ``outcome``'s recording under ``out`` if ``policy`` asks for it; with
+        ``later``, its last steps (the waiting ones) are left to ``later``."""
 
 
 def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
@@ -279,12 +284,15 @@ def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None
     asks for (before the run is returned: a stored run has its recording)."""
     specs = task.specs
     flown: dict[int, Flown] = {}
-    # Records are reused batch to batch: each is recorded before the next batch flies.
-    for done in fly_batches(specs, task.max_batch, reuse_records=True):
-        for i, outcome in done:
-            if recorder is not None and record != "none":
-                recorder(outcome, Path(out), record)
-            row = outcome.row
-            flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
-                             encode_row(row))  # fmt: skip
+    # Records are reused batch to batch: each is recorded before the next batch flies;
+    # a recording's waiting steps run in the background while the next one is sent,
+    # and all of them are done before the task returns.
+    with Later() as later:
+        for done in fly_batches(specs, task.max_batch, reuse_records=True):
+            for i, outcome in done:
+                if recorder is not None and record != "none":
+                    recorder(outcome, Path(out), record, later)
+                row = outcome.row
+                flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
+                                 encode_row(row))  # fmt: skip
     return [flown[i] for i in range(len(specs))]

@@ -11,7 +11,7 @@ Entity paths, units and the layout are documented in ``docs/recording.md``.
 from __future__ import annotations
 
 import uuid
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +21,7 @@ import pyarrow as pa
 import rerun as rr
 from rerun.chunk import RrdReader
 
-from harness.core.atomic import atomic_write
+from harness.core.atomic import atomic_write, partial_name
 from harness.core.errors import UserError
 from harness.core.simulation import Record
 from harness.outputs.blueprint import LAYOUTS, default_blueprint
@@ -84,6 +84,7 @@ def write_recording(
     reason: str | None,
     plant: str = DEFAULT_PLANT,
     stride_ticks: int = 1,
+    later: Callable[[Callable[[], Any]], None] | None = None,
 ) -> Path:
     """Write one run to an ``.rrd`` file, headless, with the default layout stored in it.
 
@@ -110,6 +111,11 @@ def write_recording(
         Log every ``stride_ticks``-th tick (1: all) plus always the last valid one. The
         cost of a recording is proportional to the ticks logged; PIO events always come
         from every tick.
+    later : callable, optional
+        Where the file is finished (``harness.execution.later.Later``): everything is
+        sent here, then ``later`` is given the steps that only wait (Rerun writing what
+        was sent, ``fsync``, the rename to ``path``); the file is complete once they have
+        run. Without it the file is complete on return.
 
     Returns
     -------
@@ -139,7 +145,7 @@ def write_recording(
     panels = _panels(bus, channels)
     blueprint = default_blueprint(layout, {p.split("/")[0] for p in panels})
 
-    def write(tmp: Path) -> None:
+    def send(tmp: Path) -> rr.RecordingStream:
         rec = rr.RecordingStream(
             f"pio_harness_{layout}", recording_id=uuid.uuid4(), send_properties=False
         )
@@ -170,18 +176,56 @@ def write_recording(
                 static=True,
                 strict=True,
             )
-        finally:
-            rec.flush()  # every message on disk before the file gets its name
-            rec.disconnect()
+        except BaseException:
+            _close(rec)
+            raise
+        return rec
 
-    def write_or_fail(tmp: Path) -> None:
-        try:
-            write(tmp)
-        except RuntimeError as exc:  # Rerun's file sink failing (a full disk): an OSError
-            raise OSError(str(exc)) from None
-
-    atomic_write(path, write_or_fail)  # a killed writer never leaves a partial .rrd there
+    if later is None:  # a killed writer never leaves a partial .rrd under ``path``
+        atomic_write(path, lambda tmp: _close(_sent(send, tmp)))
+        return path
+    # The same atomic write in two parts: sent now, closed, synced and renamed later.
+    rec = _begun(path, send)
+    later(lambda: atomic_write(path, lambda _: _close(rec)))
     return path
+
+
+def _sent(send: Callable[[Path], rr.RecordingStream], tmp: Path) -> rr.RecordingStream:
+    try:
+        return send(tmp)
+    except RuntimeError as exc:  # Rerun's file sink failing (a full disk): an OSError
+        raise OSError(str(exc)) from None
+
+
+def _close(rec: rr.RecordingStream) -> None:
+    """Every message on disk (Rerun writes from its own threads), then the file closed."""
+    try:
+        rec.flush()
+        rec.disconnect()
+    except RuntimeError as exc:
+        raise OSError(str(exc)) from None
+
+
+def _begun(path: Path, send: Callable[[Path], rr.RecordingStream]) -> rr.RecordingStream:
+    """``send`` into the temporary file ``atomic_write`` would write ``path`` under, left
+    open for ``atomic_write(path, close)`` to finish; on failure no file is left and the
+    error is ``atomic_write``'s one-line ``UserError``."""
+    tmp = partial_name(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return _sent(send, tmp)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        failed = exc
+
+        def fail(_: Path) -> None:
+            raise failed
+
+        atomic_write(path, fail)  # raises the UserError, leaving nothing behind
+        raise
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 def _checked_flags(rover_flags: np.ndarray | None, n: int) -> np.ndarray | None:

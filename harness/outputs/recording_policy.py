@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from harness.core.paths import recording_file
 from harness.execution.runner import Outcome
@@ -20,8 +22,14 @@ def wants_recording(policy: str, row: dict) -> bool:
     return False
 
 
-def maybe_record(outcome: Outcome, out: Path, policy: str) -> Path | None:
-    """Write ``OUT/recordings/<run id>.rrd`` if the policy asks for it."""
+def maybe_record(
+    outcome: Outcome,
+    out: Path,
+    policy: str,
+    later: Callable[[Callable[[], Any]], None] | None = None,
+) -> Path | None:
+    """Write ``OUT/recordings/<run id>.rrd`` if the policy asks for it; with ``later``
+    (``write_recording``'s) the file is complete once ``later``'s steps have run."""
     if outcome.record is None or not wants_recording(policy, outcome.row):
         return None
     from harness.outputs.recording import write_recording
@@ -35,6 +43,7 @@ def maybe_record(outcome: Outcome, out: Path, policy: str) -> Path | None:
         status=outcome.row["status"],
         reason=outcome.row.get("reason") or None,
         plant=outcome.spec.plant.kind,
+        later=later,
     )
     outcome.row["recording"] = str(path.relative_to(out))
     return path
@@ -46,8 +55,14 @@ class RunRecorder:
     recording, not when it starts: a worker whose runs the policy does not record (``pio``,
     ``failed``) never pays for it."""
 
-    def __call__(self, outcome: Outcome, out: Path, policy: str) -> Path | None:
-        return maybe_record(outcome, out, policy)
+    def __call__(
+        self,
+        outcome: Outcome,
+        out: Path,
+        policy: str,
+        later: Callable[[Callable[[], Any]], None] | None = None,
+    ) -> Path | None:
+        return maybe_record(outcome, out, policy, later)
 
 
 RECORDER = RunRecorder()
