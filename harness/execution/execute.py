@@ -262,20 +262,34 @@ def named_as_now(frame: pd.DataFrame, runs: list[RunSpec], ids: list[str]) -> pd
 def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -> list[Task]:
     """Cut runs into tasks: runs of one structure, enough tasks to keep all workers busy.
 
-    Each structure's runs are cut into chunks of equal size (within one run), so that
-    the workers finish together. A task's runs fly as batches of at most ``max_batch``.
+    Each structure's runs are cut into chunks of equal size (within one run), about two
+    per worker, and their number a multiple of the workers where the runs allow it, so
+    that the workers finish together (6 runs on 2 workers: 3 and 3, not 2, 2 and 2 with
+    one worker flying two). A task's runs fly as batches of at most ``max_batch``.
     """
-    per_task = max(1, min(MAX_BATCH, math.ceil(len(specs) / max(1, 2 * workers))))
-    if max_batch == 1:  # one run per simulation: small tasks still balance the workers
-        per_task = max(1, min(per_task, 16))
+    workers = max(1, workers)
+    limit = MAX_BATCH if max_batch > 1 else 16  # one run per simulation: small tasks
+    per_task = max(1, min(limit, math.ceil(len(specs) / (2 * workers))))
     tasks = []
     for group in batches(specs, max(1, len(specs))):
-        chunks = math.ceil(len(group) / per_task)
-        size = math.ceil(len(group) / chunks)
-        for start in range(0, len(group), size):
-            idx = group[start : start + size]
-            tasks.append(Task([specs[i] for i in idx], max_batch))
+        chunks = _even_chunks(len(group), math.ceil(len(group) / per_task), workers, limit)
+        start = 0
+        for k in range(chunks):
+            size = len(group) // chunks + (k < len(group) % chunks)
+            tasks.append(Task([specs[i] for i in group[start : start + size]], max_batch))
+            start += size
     return tasks
+
+
+def _even_chunks(n: int, chunks: int, workers: int, limit: int) -> int:
+    """``chunks`` moved to a multiple of ``workers``: down if no chunk then holds more
+    than ``limit`` runs, else up (at most ``n``); unchanged if fewer than two rounds."""
+    if chunks <= workers or chunks % workers == 0:
+        return chunks
+    down = chunks - chunks % workers
+    if math.ceil(n / down) <= limit:
+        return down
+    return min(n, down + workers)
 
 
 def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None) -> list[Flown]:
