@@ -33,3 +33,28 @@ def test_a_table_asked_for_again_equals_one_built_afresh_until_a_run_is_stored(t
         assert list(reader.frame()["run_id"]) == ["b", "a", "c"]
     finally:
         reader.close()
+
+
+def test_rows_kept_decoded_by_the_writer_give_the_table_a_reader_decodes(tmp_path):
+    from harness.execution.store import encode_row
+
+    rows = [{"run_id": "a", "status": "ok", "x": float("nan"), "v": [1, 2]},
+            {"run_id": "b", "status": "failed", "x": 1e-300, "v": None}]  # fmt: skip
+    texts = [encode_row(r) for r in rows]
+    store = ResultsStore(tmp_path, "c")
+    try:
+        import json
+
+        store.add_encoded([(r["run_id"], "{}", t) for r, t in zip(rows, texts, strict=True)],
+                          [json.loads(t) for t in texts])  # fmt: skip
+        store.add_encoded([("a", "{}", encode_row(rows[0] | {"x": 2.0}))])  # a again: stored anew
+        store.export(order=["b", "a"])
+        written = store.frame()
+    finally:
+        store.close()
+    reader = ResultsStore(tmp_path)
+    try:
+        pd.testing.assert_frame_equal(written, reader.frame())
+        assert list(written["x"]) == [1e-300, 2.0]
+    finally:
+        reader.close()

@@ -9,6 +9,7 @@ do not depend on the number of workers or on Dask.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Callable, Iterator
@@ -52,12 +53,14 @@ class Task:
 
 class Flown(NamedTuple):
     """One finished run as a task sends it back: what the store keeps, encoded by the
-    worker (``ResultsStore.add_encoded``), and its status."""
+    worker (``ResultsStore.add_encoded``), its status, and its row as the store's JSON
+    decodes (cheaper to unpickle here than JSON to decode)."""
 
     run_id: str
     status: str
     spec_json: str
     row_json: str
+    row: dict[str, Any]
 
 
 class Progress:
@@ -159,7 +162,8 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             failed = 0
             try:
                 for flown in results:
-                    store.add_encoded((f.run_id, f.spec_json, f.row_json) for f in flown)
+                    store.add_encoded(((f.run_id, f.spec_json, f.row_json) for f in flown),
+                                      (f.row for f in flown))  # fmt: skip
                     failed += sum(f.status != "ok" for f in flown)
                     progress.advance(len(flown), failed)
             finally:
@@ -307,6 +311,7 @@ def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None
                 if recorder is not None and record != "none":
                     recorder(outcome, Path(out), record, later)
                 row = outcome.row
+                text = encode_row(row)
                 flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
-                                 encode_row(row))  # fmt: skip
+                                 text, json.loads(text))  # fmt: skip
     return [flown[i] for i in range(len(specs))]

@@ -70,6 +70,8 @@ class ResultsStore:
         # the tables built from the store as it is (its ``_stamp``), all rows and current
         # ones: an export and the campaign's results after it decode the rows once
         self._frames: tuple[str, dict[bool, Any]] = ("", {})
+        # rows this store wrote, decoded by whoever encoded them: run id -> (seq, row)
+        self._decoded_rows: dict[str, tuple[int, dict[str, Any]]] = {}
         self._lock: int | None = None
         writer = campaign is not None
         existing = self.path.exists()
@@ -143,9 +145,15 @@ class ResultsStore:
         """Store finished runs, given as ``(spec JSON, row)``, in one transaction."""
         self.add_encoded([(row["run_id"], spec, encode_row(row)) for spec, row in runs])
 
-    def add_encoded(self, runs: Iterable[tuple[str, str, str]]) -> None:
+    def add_encoded(
+        self, runs: Iterable[tuple[str, str, str]], decoded: Iterable[dict[str, Any]] = ()
+    ) -> None:
         """Store finished runs, given as ``(run id, spec JSON, row JSON)`` (the row as
-        ``encode_row`` writes it; a worker encodes its own), in one transaction."""
+        ``encode_row`` writes it; a worker encodes its own), in one transaction.
+
+        ``decoded``: each row JSON decoded again (``json.loads``; a worker has the time
+        to), kept for ``rows`` so the table is built without decoding the rows here.
+        """
         values = []
         for run_id, spec_json, row_json in runs:
             values.append((run_id, self._seq, spec_json, row_json))
@@ -153,6 +161,8 @@ class ResultsStore:
         if values:
             self._write(lambda db: db.executemany(
                 "INSERT OR REPLACE INTO runs VALUES (?, ?, ?, ?)", values))  # fmt: skip
+        for (run_id, seq, _, _), row in zip(values, decoded, strict=False):
+            self._decoded_rows[run_id] = (seq, row)
 
     def spec(self, run_id: str) -> RunSpec:
         """The spec of a stored run, to fly it again."""
@@ -176,8 +186,12 @@ class ResultsStore:
         ``current`` keeps only the runs of the last export's campaign file (a resumed
         store may also hold runs an earlier version of the file had).
         """
-        query = "SELECT run_id, row FROM runs ORDER BY seq"
-        rows = [self._row(rid, text) for rid, text in self.db.execute(query)]
+        query = "SELECT run_id, seq, row FROM runs ORDER BY seq"
+        kept = self._decoded_rows
+        rows = [
+            dict(kept[rid][1]) if kept.get(rid, (None,))[0] == seq else self._row(rid, text)
+            for rid, seq, text in self.db.execute(query)
+        ]
         order = self.meta("order", list[str])
         if not order:
             return rows
