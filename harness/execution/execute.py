@@ -9,13 +9,14 @@ do not depend on the number of workers or on Dask.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import pandas as pd
 
@@ -24,6 +25,7 @@ from harness.campaign.onset_config import OnsetConfig
 from harness.campaign.spec import RunSpec
 from harness.core.errors import UserError
 from harness.execution.dask_pool import DaskPool
+from harness.execution.later import Later
 from harness.execution.onset import (
     ONSET_TABLE,
     OnsetResult,
@@ -34,18 +36,31 @@ from harness.execution.onset import (
     resolve_onsets,
 )
 from harness.execution.runner import MAX_BATCH, Outcome, batches, fly_batches
-from harness.execution.store import ResultsStore
+from harness.execution.store import ResultsStore, encode_row
 from harness.execution.workers import Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
 
 
 @dataclass(frozen=True)
 class Task:
-    """Runs of one structure for one worker: specs as JSON (cheap to ship), flown as
-    batches of at most ``max_batch`` members."""
+    """Runs of one structure for one worker, flown as batches of at most ``max_batch``
+    members. The specs travel pickled, as the validated objects they are: cheaper to
+    ship than JSON a worker would parse and validate again."""
 
-    specs: list[str]
+    specs: list[RunSpec]
     max_batch: int = MAX_BATCH
+
+
+class Flown(NamedTuple):
+    """One finished run as a task sends it back: what the store keeps, encoded by the
+    worker (``ResultsStore.add_encoded``), its status, and its row as the store's JSON
+    decodes (cheaper to unpickle here than JSON to decode)."""
+
+    run_id: str
+    status: str
+    spec_json: str
+    row_json: str
+    row: dict[str, Any]
 
 
 class Progress:
@@ -85,7 +100,11 @@ class Recorder(Protocol):
     layer's ``recording_policy.RECORDER``): picklable; it imports its writer (Rerun, half
     a second) on its first recording, so a worker that records nothing never does."""
 
-    def __call__(self, outcome: Outcome, out: Path, policy: str) -> Path | None: ...
+    def __call__(
+        self, outcome: Outcome, out: Path, policy: str, later: Later | None = None
+    ) -> Path | None:
+        """Write ``outcome``'s recording under ``out`` if ``policy`` asks for it; with
+        ``later``, its last steps (the waiting ones) are left to ``later``."""
 
 
 def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
@@ -143,10 +162,11 @@ def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
             progress.start(campaign.name, len(pending))
             failed = 0
             try:
-                for rows in results:
-                    store.add_many(rows)
-                    failed += sum(row["status"] != "ok" for _, row in rows)
-                    progress.advance(len(rows), failed)
+                for flown in results:
+                    store.add_encoded(((f.run_id, f.spec_json, f.row_json) for f in flown),
+                                      (f.row for f in flown))  # fmt: skip
+                    failed += sum(f.status != "ok" for f in flown)
+                    progress.advance(len(flown), failed)
             finally:
                 progress.close()
         store.export(order=ids)
@@ -247,33 +267,52 @@ def named_as_now(frame: pd.DataFrame, runs: list[RunSpec], ids: list[str]) -> pd
 def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -> list[Task]:
     """Cut runs into tasks: runs of one structure, enough tasks to keep all workers busy.
 
-    Each structure's runs are cut into chunks of equal size (within one run), so that
-    the workers finish together. A task's runs fly as batches of at most ``max_batch``.
+    Each structure's runs are cut into chunks of equal size (within one run), about two
+    per worker, and their number a multiple of the workers where the runs allow it, so
+    that the workers finish together (6 runs on 2 workers: 3 and 3, not 2, 2 and 2 with
+    one worker flying two). A task's runs fly as batches of at most ``max_batch``.
     """
-    per_task = max(1, min(MAX_BATCH, math.ceil(len(specs) / max(1, 2 * workers))))
-    if max_batch == 1:  # one run per simulation: small tasks still balance the workers
-        per_task = max(1, min(per_task, 16))
+    workers = max(1, workers)
+    limit = MAX_BATCH if max_batch > 1 else 16  # one run per simulation: small tasks
+    per_task = max(1, min(limit, math.ceil(len(specs) / (2 * workers))))
     tasks = []
     for group in batches(specs, max(1, len(specs))):
-        chunks = math.ceil(len(group) / per_task)
-        size = math.ceil(len(group) / chunks)
-        for start in range(0, len(group), size):
-            idx = group[start : start + size]
-            tasks.append(Task([specs[i].model_dump_json() for i in idx], max_batch))
+        chunks = _even_chunks(len(group), math.ceil(len(group) / per_task), workers, limit)
+        start = 0
+        for k in range(chunks):
+            size = len(group) // chunks + (k < len(group) % chunks)
+            tasks.append(Task([specs[i] for i in group[start : start + size]], max_batch))
+            start += size
     return tasks
 
 
-def fly_task(
-    task: Task, out: str, record: str, recorder: Recorder | None = None
-) -> list[tuple[str, dict[str, Any]]]:
-    """Fly one task (in a worker) and return ``(spec JSON, row)`` per run; ``recorder``
-    writes the recordings the campaign's ``record`` policy asks for."""
-    specs = [RunSpec.model_validate_json(t) for t in task.specs]
-    rows: dict[int, tuple[str, dict[str, Any]]] = {}
-    # Records are reused batch to batch: each is recorded before the next batch flies.
-    for done in fly_batches(specs, task.max_batch, reuse_records=True):
-        for i, outcome in done:
-            if recorder is not None and record != "none":
-                recorder(outcome, Path(out), record)
-            rows[i] = (task.specs[i], outcome.row)
-    return [rows[i] for i in range(len(specs))]
+def _even_chunks(n: int, chunks: int, workers: int, limit: int) -> int:
+    """``chunks`` moved to a multiple of ``workers``: down if no chunk then holds more
+    than ``limit`` runs, else up (at most ``n``); unchanged if fewer than two rounds."""
+    if chunks <= workers or chunks % workers == 0:
+        return chunks
+    down = chunks - chunks % workers
+    if math.ceil(n / down) <= limit:
+        return down
+    return min(n, down + workers)
+
+
+def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None) -> list[Flown]:
+    """Fly one task (in a worker) and return each run as the store keeps it, in the
+    task's order; ``recorder`` writes the recordings the campaign's ``record`` policy
+    asks for (before the run is returned: a stored run has its recording)."""
+    specs = task.specs
+    flown: dict[int, Flown] = {}
+    # Records are reused batch to batch: each is recorded before the next batch flies;
+    # a recording's waiting steps run in the background while the next one is sent,
+    # and all of them are done before the task returns.
+    with Later() as later:
+        for done in fly_batches(specs, task.max_batch, reuse_records=True):
+            for i, outcome in done:
+                if recorder is not None and record != "none":
+                    recorder(outcome, Path(out), record, later)
+                row = outcome.row
+                text = encode_row(row)
+                flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
+                                 text, json.loads(text))  # fmt: skip
+    return [flown[i] for i in range(len(specs))]
