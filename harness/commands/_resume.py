@@ -37,6 +37,7 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from harness.campaign.yamlfile import MAX_FILE_BYTES, decode, parse
 from harness.core.atomic import write_text
 from harness.core.errors import UserError
 
@@ -83,8 +84,8 @@ def replay(args: argparse.Namespace) -> Answer | None:
     if not eligible(args):
         return None
     try:
-        text = Path(args.campaign).read_bytes()
-        out = out_dir(args, text)
+        text = campaign_bytes(args)
+        out = out_dir(args, text) if text is not None else None
         if out is None or not os.access(out, os.W_OK | os.X_OK):
             return None  # a folder the full path refuses to run into (a read-only medium)
         record = json.loads((out / RECORD_NAME).read_text(encoding="utf-8"))
@@ -97,11 +98,14 @@ def replay(args: argparse.Namespace) -> Answer | None:
 
 
 def campaign_bytes(args: argparse.Namespace) -> bytes | None:
-    """The campaign file as the full path is about to read it (None: unreadable)."""
+    """The campaign file as the full path is about to read it (None: unreadable, or
+    larger than a campaign file may be: the full path refuses it with its message)."""
     try:
-        return Path(args.campaign).read_bytes()
+        with Path(args.campaign).open("rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
     except OSError:
         return None
+    return raw if len(raw) <= MAX_FILE_BYTES else None
 
 
 def remember(
@@ -125,12 +129,14 @@ def remember(
 
 def out_dir(args: argparse.Namespace, text: bytes) -> Path | None:
     """``--out``, else ``out/<name>`` with the name read from the file (a record there
-    holds the key of these very bytes, so a name the full path would refuse has none)."""
+    holds the key of these very bytes, so a name the full path would refuse has none).
+    None when the file is no campaign YAML: the full path says why."""
     if args.out is not None:
         return Path(args.out)
-    import yaml
-
-    data = yaml.load(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
+    try:  # the full path's bounded reader: a hostile file costs no more here
+        data, _ = parse(decode(text, args.campaign), args.campaign)
+    except UserError:
+        return None
     name = data.get("name") if isinstance(data, dict) else None
     return Path("out") / name if isinstance(name, str) and name else None
 
