@@ -14,6 +14,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import schur
 
+from harness.scoring.criteria._resolvent_kernel import back_substitute
+
 _DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
 
@@ -61,14 +63,16 @@ class Resolvent:
 
 def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarray:
     """``(sI - t)^-1 rhs`` for each ``s`` (1-D), ``t`` ``(n, n)`` upper triangular,
-    ``rhs`` ``(n, m)``: shape ``(n, m, len(s))``, by back substitution over the states,
-    every step one vector operation over the frequencies."""
+    ``rhs`` ``(n, m)``: shape ``(n, m, len(s))``, by back substitution over the states
+    (the compiled loop of ``_resolvent_kernel``)."""
     n, m = rhs.shape
     x = np.empty((n, m, s.size), dtype=complex)
-    flat = x.reshape(n, m * s.size)  # a view: row i's products with the rows below
-    for i in range(n - 1, -1, -1):
-        acc = (t[i, i + 1 :] @ flat[i + 1 :]).reshape(m, s.size) + rhs[i][:, None]
-        x[i] = acc / (s - t[i, i])
+    back_substitute(
+        np.ascontiguousarray(t, dtype=complex),
+        np.ascontiguousarray(rhs, dtype=complex),
+        np.ascontiguousarray(s, dtype=complex),
+        x,
+    )
     return x
 
 
