@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import schur
 
-from harness.scoring.criteria._resolvent_kernel import back_substitute
+from harness.scoring.criteria._kernels import back_substitute
 
 _DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
@@ -64,7 +64,7 @@ class Resolvent:
 def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarray:
     """``(sI - t)^-1 rhs`` for each ``s`` (1-D), ``t`` ``(n, n)`` upper triangular,
     ``rhs`` ``(n, m)``: shape ``(n, m, len(s))``, by back substitution over the states
-    (the compiled loop of ``_resolvent_kernel``)."""
+    (the compiled loop of ``_kernels``)."""
     n, m = rhs.shape
     x = np.empty((n, m, s.size), dtype=complex)
     back_substitute(

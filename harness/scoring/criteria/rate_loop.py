@@ -21,6 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
+from harness.scoring.criteria._kernels import closed_rate_loops
 from harness.scoring.criteria._loop_rows import unwrap_rows
 from harness.scoring.criteria._resolvent import Resolvent
 from harness.scoring.criteria._response import log_grid, refine
@@ -167,20 +168,19 @@ class RateLoopStack:
         return np.moveaxis(g, 0, -1), self._pilot_path(member, s)
 
     def loops_grid(
-        self, member: np.ndarray, gains: np.ndarray, omega: np.ndarray
+        self, member: np.ndarray, gains: np.ndarray, omega: np.ndarray, scale: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """``(L, F)`` of row i (vehicle ``member[i]`` at gain ``gains[i]``) at every grid
-        frequency ``omega`` (rad/s): ``(R, F)`` each."""
+        """``L`` of row i (vehicle ``member[i]`` at gain ``gains[i]``) at every grid
+        frequency ``omega`` (rad/s), and the OLOP ratio ``ω |F / (1 + L)| scale[i]``:
+        ``(R, F)`` each, by one compiled loop (``_kernels.closed_rate_loops``)."""
         g, p = self.parts_grid(omega)
-        per = member.size // max(1, p.shape[0])
-        if per * p.shape[0] == member.size and np.array_equal(
-            member, np.arange(member.size) // per
-        ):
-            # every vehicle's gains in a row: broadcast its parts over them, no gather
-            ks = np.asarray(gains, float).reshape(p.shape[0], per, 1)
-            big_l, big_f = _closed(g[:, :, :, None], p[:, None], ks)
-            return big_l.reshape(member.size, -1), big_f.reshape(member.size, -1)
-        return _closed(g[:, :, member], p[member], np.asarray(gains, float)[:, None])
+        omega = np.asarray(omega, float)
+        big_l = np.empty((member.size, omega.size), dtype=complex)
+        big_q = np.empty_like(big_l)
+        closed_rate_loops(np.ascontiguousarray(g), np.ascontiguousarray(p),
+                          np.asarray(member, np.int64), np.asarray(gains, float), big_l,
+                          big_q)  # fmt: skip
+        return big_l, omega * np.abs(big_q) * np.asarray(scale, float)[:, None]
 
     def loops_at(
         self, member: np.ndarray, gains: np.ndarray, omega: np.ndarray
@@ -292,9 +292,7 @@ def _olop_rows(
     ``scale[i]`` its command amplitude over its rate limit (s)."""
     pts = np.asarray(boundary, dtype=float)
     grid = log_grid(*OLOP_RANGE_RAD_S, per_decade=400)
-    big_l, big_f = stack.loops_grid(member, ks, grid)
-    with np.errstate(divide="ignore"):
-        ratio = grid * np.abs(big_f / (1.0 + big_l)) * scale[:, None]
+    big_l, ratio = stack.loops_grid(member, ks, grid, scale)
     hit: np.ndarray = np.asarray(ratio >= 1.0)  # log(ratio) >= 0, the log only where read
     first = np.argmax(hit, axis=1)
     onset: np.ndarray = np.asarray(hit.any(axis=1))
