@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numba import njit
 
-from harness.scoring.criteria._kernels import closed_rate_loops
+from harness.scoring.criteria._kernels import _divide, closed_rate_loops
 from harness.scoring.criteria._resolvent import triangular_solve
 from harness.scoring.criteria.rate_loop import _closed
 
@@ -45,3 +46,22 @@ def test_closed_rate_loops_equal_the_closed_form_and_its_ratio() -> None:
     want_l, want_f = _closed(g[:, :, member], p[member], gains[:, None])
     np.testing.assert_allclose(big_l, want_l, rtol=1e-12)
     np.testing.assert_allclose(big_q, want_f / (1.0 + want_l), rtol=1e-12)
+
+
+@njit(cache=False, error_model="numpy")
+def _divide_all(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    for i in range(a.size):
+        out[i] = _divide(a[i], b[i])
+
+
+def test_kernel_division_is_numpys_to_the_bit_zeros_and_infinities_included() -> None:
+    rng = np.random.default_rng(11)
+    a = rng.normal(size=2000) + 1j * rng.normal(size=2000)
+    b = rng.normal(size=2000) * 10.0 ** rng.integers(-8, 8, 2000) + 1j * rng.normal(size=2000)
+    a[:4] = [0.0, 1.0, 1j, -2.0]
+    b[:6] = [0.0, complex(0.0, -0.0), -0.0, np.inf, 1e-300j, 1e300]
+    out = np.empty_like(a)
+    _divide_all(a, b, out)
+    with np.errstate(all="ignore"):
+        want = a / b
+    np.testing.assert_array_equal(out, want)
