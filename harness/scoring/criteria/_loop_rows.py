@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.scoring.criteria._resolvent import ResolventStack
-from harness.scoring.criteria._response import refine
+from harness.scoring.criteria._response import refine_rows
 from harness.scoring.criteria._system import Rational
 
 
@@ -244,8 +244,8 @@ class LoopRows:
         r, i, target, v_lo, v_hi = r[keep], i[keep], target[keep], v_lo[keep], v_hi[keep]
         roots = np.empty(0)
         if r.size:
-            roots = refine(lambda w: self.phase_deg_within(r, w) - target,
-                           self.omega[i], self.omega[i + 1], v_lo, v_hi)  # fmt: skip
+            roots = refine_rows(lambda w, at: self.phase_deg_within(r[at], w) - target[at],
+                                self.omega[i], self.omega[i + 1], v_lo, v_hi)  # fmt: skip
         rows = np.concatenate([r0, r])
         freqs = np.concatenate([self.omega[j0], roots])
         targets = np.concatenate([base_deg + period_deg * level[r0, j0], target])
@@ -275,11 +275,11 @@ class LoopRows:
         if k.size:
             own, tk = owner[k], tgt[k]
 
-            def f(w: np.ndarray) -> np.ndarray:
-                return 20.0 * self.log10_abs_angle(own, w)[0] - tk
+            def f(w: np.ndarray, at: np.ndarray) -> np.ndarray:
+                return 20.0 * self.log10_abs_angle(own[at], w)[0] - tk[at]
 
             f_lo, f_hi = self.mag_db[own, i] - tk, self.mag_db[own, i + 1] - tk
-            roots = refine(f, self.omega[i], self.omega[i + 1], f_lo, f_hi)
+            roots = refine_rows(f, self.omega[i], self.omega[i + 1], f_lo, f_hi)
         found = np.concatenate([k0, k])
         freqs = np.concatenate([self.omega[j0], roots])
         return [w for w, _ in _per_row(owner.size, found, freqs, freqs)]

@@ -220,8 +220,27 @@ def refine(
     """Roots of ``f`` in brackets ``[lo, hi]`` (``f_lo``, ``f_hi`` of opposite signs), all
     brackets at once by the Illinois variant of regula falsi (superlinear, never leaves
     its bracket), to ``|error| <= xtol + rtol |root|`` as ``scipy.optimize.brentq``."""
+    return refine_rows(lambda x, rows: f(x), lo, hi, f_lo, f_hi, xtol, rtol, max_iter, True)
+
+
+def refine_rows(
+    f: Callable[[np.ndarray, np.ndarray], np.ndarray],
+    lo: np.ndarray,
+    hi: np.ndarray,
+    f_lo: np.ndarray,
+    f_hi: np.ndarray,
+    xtol: float = 1e-13,
+    rtol: float = 1e-12,
+    max_iter: int = 100,
+    every: bool = False,
+) -> np.ndarray:
+    """``refine`` with ``f(x, rows)`` the function of bracket ``rows[i]`` at ``x[i]``:
+    each step evaluates the brackets still open only (about half of them, summed over
+    the steps), unless ``every`` (then ``rows`` is all of them, for an ``f`` of every
+    bracket at once). Each bracket's value must not depend on the others'."""
     a, b = np.array(lo, float), np.array(hi, float)
     fa, fb = np.array(f_lo, float), np.array(f_hi, float)
+    every_row = np.arange(a.size)
     for _ in range(max_iter):
         open_ = np.abs(b - a) > 2 * (xtol + rtol * np.abs(b))
         if not open_.any():
@@ -230,7 +249,12 @@ def refine(
             c = np.where(open_, b - fb * (b - a) / (fb - fa), b)
         c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)),
                      c, 0.5 * (a + b))  # fmt: skip
-        fc = np.where(open_, f(c), fb)
+        if every:
+            fc = np.where(open_, f(c, every_row), fb)
+        else:
+            rows = np.flatnonzero(open_)
+            fc = fb.copy()
+            fc[rows] = f(c[rows], rows)
         flip = fc * fb < 0  # the root lies between b and c: a takes b's place
         a, fa = np.where(flip, b, a), np.where(flip, fb, 0.5 * fa)
         b, fb = np.where(open_, c, b), np.where(open_, fc, fb)

@@ -14,7 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
-from harness.scoring.criteria._response import Response, refine
+from harness.scoring.criteria._response import Response, refine_rows
 
 
 class ResponseStack:
@@ -140,7 +140,8 @@ def _refine_phase(
     """Roots of ``phase - target`` in grid step ``i`` of each member's grid (rad/s)."""
     lo = np.array([stack.responses[v].omega[j] for v, j in zip(member, i, strict=True)])
     hi = np.array([stack.responses[v].omega[j + 1] for v, j in zip(member, i, strict=True)])
-    return refine(lambda w: stack.phase_deg_within(member, w) - target, lo, hi, v_lo, v_hi)
+    return refine_rows(lambda w, at: stack.phase_deg_within(member[at], w) - target[at],
+                       lo, hi, v_lo, v_hi)  # fmt: skip
 
 
 def phase_crossings(stack: ResponseStack, target_deg: float) -> list[list[float]]:
@@ -186,9 +187,9 @@ def gain_crossings(
     if row.size:
         owner = owner.astype(int)
 
-        def f(w: np.ndarray) -> np.ndarray:
-            return 20.0 * stack.log10_abs_angle(owner, w)[0] - tgt
+        def f(w: np.ndarray, at: np.ndarray) -> np.ndarray:
+            return 20.0 * stack.log10_abs_angle(owner[at], w)[0] - tgt[at]
 
-        for k, w in zip(row.astype(int), refine(f, lo, hi, f_lo, f_hi), strict=True):
+        for k, w in zip(row.astype(int), refine_rows(f, lo, hi, f_lo, f_hi), strict=True):
             found[k].append(float(w))
     return [sorted(x) for x in found]

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from harness.core.memo import Memo, arrays_key, frozen_array
 from harness.scoring.criteria._system import FlatResult, check_positive
 
 STANDARD_GRAVITY_M_S2 = 9.80665
@@ -95,6 +96,15 @@ class ShortPeriodResult(FlatResult):
     level: float
 
 
+def airframe_eigenvalues(a_matrix: np.ndarray) -> np.ndarray:
+    """``np.linalg.eigvals(a_matrix)`` (1/s), once per matrix by value: the short period,
+    CAP and the attitude band's scale of one airframe share them (read only)."""
+    return _EIGENVALUES.get(arrays_key(a_matrix), lambda: frozen_array(np.linalg.eigvals(a_matrix)))
+
+
+_EIGENVALUES: Memo[np.ndarray] = Memo(1024)
+
+
 def short_period(eigenvalues: np.ndarray) -> tuple[float, float]:
     """``(ω_sp rad/s, ζ_sp)`` from the two eigenvalues of largest magnitude.
 
@@ -117,6 +127,7 @@ def cap_from_longitudinal(
     u0_m_s: float,
     category: str = "A",
     g_m_s2: float = STANDARD_GRAVITY_M_S2,
+    eigenvalues: np.ndarray | None = None,
 ) -> ShortPeriodResult:
     """CAP of a 4-state longitudinal model ``[u, w, q, theta]`` (stability axes, SI).
 
@@ -129,6 +140,8 @@ def cap_from_longitudinal(
     category : {"A", "B", "C"}
     g_m_s2 : float
         Gravity (m/s²).
+    eigenvalues : ndarray, optional
+        ``np.linalg.eigvals(a_matrix)`` if the caller has them (1/s).
 
     Returns
     -------
@@ -139,7 +152,7 @@ def cap_from_longitudinal(
         raise ValueError(f"a_matrix must be a finite 4x4 array, got shape {a.shape}")
     u0 = check_positive(u0_m_s, "u0_m_s")
     g = check_positive(g_m_s2, "g_m_s2")
-    w_sp, z_sp = short_period(np.linalg.eigvals(a))
+    w_sp, z_sp = short_period(np.linalg.eigvals(a) if eigenvalues is None else eigenvalues)
     n_alpha = -u0 * a[1, 1] / g
     if n_alpha <= 0:
         raise ValueError(f"n/alpha = -u0 Z_w / g must be > 0, got {n_alpha} (Z_w = {a[1, 1]})")

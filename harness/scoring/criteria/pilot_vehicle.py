@@ -17,7 +17,7 @@ from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
 from harness.scoring.criteria._system import Rational, as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
 from harness.scoring.criteria.bandwidth import BandwidthResult
-from harness.scoring.criteria.cap import cap_from_longitudinal, short_period
+from harness.scoring.criteria.cap import airframe_eigenvalues, cap_from_longitudinal, short_period
 from harness.scoring.criteria.describing import saturation_df
 from harness.scoring.criteria.gibson import PhaseRateResult
 from harness.scoring.criteria.loop import LoopResult, loop_analysis
@@ -59,12 +59,14 @@ def short_period_columns(vehicle: VehicleLoop) -> dict[str, float]:
     if vehicle.airframe_a is None or not math.isfinite(vehicle.u0_m_s):
         return out
     try:
-        w_sp, z_sp = short_period(np.linalg.eigvals(vehicle.airframe_a))
+        lam = airframe_eigenvalues(vehicle.airframe_a)
+        w_sp, z_sp = short_period(lam)
     except ValueError:
         return out
     out |= {"omega_sp_rad_s": w_sp, "zeta_sp": z_sp}
     try:
-        sp = cap_from_longitudinal(vehicle.airframe_a, vehicle.u0_m_s, vehicle.category)
+        sp = cap_from_longitudinal(vehicle.airframe_a, vehicle.u0_m_s, vehicle.category,
+                                   eigenvalues=lam)  # fmt: skip
     except ValueError:
         return out
     return out | {"cap_per_g_s2": sp.cap_per_g_s2, "level_cap": sp.level}
@@ -76,7 +78,7 @@ def short_period_scale_rad_s(airframe_a: np.ndarray | None) -> float:
     roots of opposite sign); 0 without an airframe (then the band is the whole grid)."""
     if airframe_a is None:
         return 0.0
-    lam = np.linalg.eigvals(airframe_a)
+    lam = airframe_eigenvalues(airframe_a)
     pair = lam[np.argsort(-np.abs(lam))[:2]]
     return float(np.sqrt(abs(np.real(pair[0] * pair[1]))))
 
@@ -232,12 +234,13 @@ def loop_columns_batch(
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
     cycles = batch_clip_cycles(vehicles, gains_of, analyses)
-    found = batch_attitude_columns([v for v in vehicles if _ATTITUDE.find(attitude_key(v)) is None])
-    for members, onset, analysis, cycle in zip(groups.values(), onsets, analyses, cycles,
-                                               strict=True):  # fmt: skip
+    keys = [attitude_key(v) for v in vehicles]
+    todo = [(v, k) for v, k in zip(vehicles, keys, strict=True) if _ATTITUDE.find(k) is None]
+    found = batch_attitude_columns([v for v, _ in todo], [k for _, k in todo])
+    for members, onset, analysis, cycle, key in zip(groups.values(), onsets, analyses, cycles,
+                                                    keys, strict=True):  # fmt: skip
         vehicle = loops[members[0]].vehicle
         try:
-            key = attitude_key(vehicle)
             attitude = _ATTITUDE.find(key)
             if attitude is None:
                 attitude = _ATTITUDE.put(key, found.get(key) or attitude_columns(vehicle))
@@ -265,47 +268,63 @@ def batch_onsets(
         return [None] * len(vehicles)
 
 
-def batch_attitudes(vehicles: Sequence[VehicleLoop]) -> dict[tuple, Response]:
-    """The ``attitude_response`` of each distinct ``attitude_key``, with the -180° and
-    -135° crossings the attitude criteria search found for all at once
-    (``_stacked.phase_crossings``). A vehicle whose response fails is left out (it is
-    computed, or fails, on its own); if the joint search fails, each searches alone."""
+def batch_attitudes(
+    vehicles: Sequence[VehicleLoop], keys: Sequence[tuple] | None = None
+) -> dict[tuple, Response]:
+    """The ``attitude_response`` of each distinct ``attitude_key`` (``keys``: the
+    vehicles' if the caller has them), with the -180° and -135° crossings the attitude
+    criteria search found for all at once (``_stacked.phase_crossings``). A vehicle whose
+    response fails is left out (it is computed, or fails, on its own); if the joint
+    search fails, each searches alone."""
+    return _stacked_attitudes(vehicles, keys)[0]
+
+
+def _stacked_attitudes(
+    vehicles: Sequence[VehicleLoop], keys: Sequence[tuple] | None
+) -> tuple[dict[tuple, Response], ResponseStack | None]:
+    """``batch_attitudes`` and the stack of its responses (in its order)."""
     out: dict[tuple, Response] = {}
-    for vehicle in vehicles:
-        key = attitude_key(vehicle)
+    for vehicle, key in zip(vehicles, keys or [attitude_key(v) for v in vehicles], strict=True):
         if key not in out:
             try:
                 out[key] = attitude_response(vehicle)
             except (ValueError, np.linalg.LinAlgError):
                 continue
-    if out:
-        stack = ResponseStack(list(out.values()))
-        for target_deg in ATTITUDE_PHASES_DEG:
-            try:
-                phase_crossings(stack, target_deg)
-            except (ValueError, np.linalg.LinAlgError):
-                pass
-    return out
+    if not out:
+        return out, None
+    stack = ResponseStack(list(out.values()))
+    for target_deg in ATTITUDE_PHASES_DEG:
+        try:
+            phase_crossings(stack, target_deg)
+        except (ValueError, np.linalg.LinAlgError):
+            pass
+    return out, stack
 
 
 ATTITUDE_PHASES_DEG = (-180.0, -135.0)  # the phases bandwidth and phase rate search
 
 
-def batch_attitude_columns(vehicles: Sequence[VehicleLoop]) -> dict[tuple, dict[str, float | str]]:
-    """``attitude_columns`` of each distinct ``attitude_key`` of ``vehicles``, all at once
-    (``attitude_batch.attitude_criteria_many``); a vehicle left out (its response or the
-    joint search failed) computes its own, or fails, alone."""
-    responses = batch_attitudes(vehicles)
+def batch_attitude_columns(
+    vehicles: Sequence[VehicleLoop], keys: Sequence[tuple] | None = None
+) -> dict[tuple, dict[str, float | str]]:
+    """``attitude_columns`` of each distinct ``attitude_key`` of ``vehicles`` (``keys``:
+    theirs if the caller has them), all at once (``attitude_batch``'s
+    ``attitude_criteria_many``); a vehicle left out (its response or the joint search
+    failed) computes its own, or fails, alone."""
+    keys = keys or [attitude_key(v) for v in vehicles]
+    responses, stack = _stacked_attitudes(vehicles, keys)
     first: dict[tuple, VehicleLoop] = {}
-    for vehicle in vehicles:
-        first.setdefault(attitude_key(vehicle), vehicle)
+    for vehicle, key in zip(vehicles, keys, strict=True):
+        first.setdefault(key, vehicle)
     keys = list(responses)
+    if stack is None:
+        return {}
     try:
         sps = [short_period_columns(first[k]) for k in keys]
         los = [band_lo_rad_s(first[k]) for k in keys]
         settings = [(first[k].category, first[k].response_type, first[k].aircraft_class, lo)
                     for k, lo in zip(keys, los, strict=True)]  # fmt: skip
-        criteria = attitude_criteria_many(ResponseStack([responses[k] for k in keys]), settings)
+        criteria = attitude_criteria_many(stack, settings)  # the stack's order is keys'
     except (ValueError, np.linalg.LinAlgError):
         return {}
     return {k: attitude_row(first[k], bw, rate, lo, sp)

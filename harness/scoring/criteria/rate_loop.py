@@ -24,7 +24,7 @@ from harness.core.memo import Memo, arrays_key
 from harness.scoring.criteria._kernels import closed_rate_loops
 from harness.scoring.criteria._loop_rows import unwrap_rows
 from harness.scoring.criteria._resolvent import Resolvent
-from harness.scoring.criteria._response import log_grid, refine
+from harness.scoring.criteria._response import log_grid, refine_rows
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
 
 OLOP_RANGE_RAD_S = (1e-2, 1e2)  # as ``olop``'s default
@@ -302,13 +302,13 @@ def _olop_rows(
         rows, i = np.flatnonzero(inside), first[inside]
         m_in, k_in, s_in = member[rows], ks[rows], scale[rows]
 
-        def log_ratio(w: np.ndarray) -> np.ndarray:
-            lw, fw = stack.loops_at(m_in, k_in, w)
-            return np.log(w * np.abs(fw / (1.0 + lw)) * s_in)
+        def log_ratio(w: np.ndarray, at: np.ndarray) -> np.ndarray:
+            lw, fw = stack.loops_at(m_in[at], k_in[at], w)
+            return np.log(w * np.abs(fw / (1.0 + lw)) * s_in[at])
 
         with np.errstate(divide="ignore"):
             f_lo, f_hi = np.log(ratio[rows, i - 1]), np.log(ratio[rows, i])
-        w_on[rows] = refine(log_ratio, grid[i - 1], grid[i], f_lo, f_hi)
+        w_on[rows] = refine_rows(log_ratio, grid[i - 1], grid[i], f_lo, f_hi)
     on = np.flatnonzero(onset)
     phase_deg = np.full(ks.size, np.nan)
     gain_db = np.full(ks.size, np.nan)
