@@ -12,13 +12,23 @@ from typing import Any
 
 import numpy as np
 
+from harness.core.memo import Memo, frozen_array
 from harness.scoring.criteria._system import Rational, check_delay
 
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
 
 
 def log_grid(lo_rad_s: float, hi_rad_s: float, per_decade: int = 400) -> np.ndarray:
-    """Dense logarithmic frequency grid (rad/s)."""
+    """Dense logarithmic frequency grid (rad/s); one read-only array per distinct
+    ``(lo, hi, per_decade)`` (the loops of a batch share their range's)."""
+    key = (float(lo_rad_s), float(hi_rad_s), int(per_decade))
+    return _GRIDS.get(key, lambda: frozen_array(_log_grid(*key)))
+
+
+_GRIDS: Memo[np.ndarray] = Memo(64)
+
+
+def _log_grid(lo_rad_s: float, hi_rad_s: float, per_decade: int) -> np.ndarray:
     if not (0 < lo_rad_s < hi_rad_s) or not np.isfinite(hi_rad_s):
         raise ValueError(f"frequency range must satisfy 0 < lo < hi, got {lo_rad_s}, {hi_rad_s}")
     n = max(int(np.ceil(np.log10(hi_rad_s / lo_rad_s) * per_decade)) + 1, 16)

@@ -225,17 +225,23 @@ def _ss_roundoff_to_zero(p: np.ndarray) -> np.ndarray:
 
 
 def _ss2tf(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+    a: np.ndarray,
+    b: np.ndarray,
+    c: np.ndarray,
+    d: np.ndarray,
+    eigenvalues: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The polynomials of a SISO realization as scipy's ``ss2tf`` (the same as
     ``control.tf``) gives them: ``den = det(sI - A)``, ``num = det(sI - A + B C) +
-    (D - 1) den``, both from ``np.poly``; scipy itself for a static gain."""
+    (D - 1) den``, both from ``np.poly``; scipy itself for a static gain.
+    ``eigenvalues``: ``np.linalg.eigvals(a)`` if the caller has them (``np.poly(a)``
+    is ``np.poly`` of them, the same bits)."""
     if a.shape[0] == 0:
         from scipy.signal import ss2tf
 
         num_2d, den = ss2tf(a, b, c, d)
         return num_2d[0], den
-    den = np.poly(a)
+    den = np.poly(a if eigenvalues is None else eigenvalues)
     return np.poly(a - b @ c) + (d[0] - 1.0) * den, den
 
 
@@ -266,13 +272,16 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
     obj: Any = system  # a python-control object is known here only by its type
     from_ss = isinstance(obj, StateSpace) or (types is not None and isinstance(obj, types[0]))
     realization: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None
+    poles: np.ndarray | None = None
     if from_ss:
         if obj.ninputs != 1 or obj.noutputs != 1:
             raise ValueError(f"{name}: must be SISO, got {obj.noutputs}x{obj.ninputs}")
         mats = [np.asarray(m, dtype=float) for m in (obj.A, obj.B, obj.C, obj.D)]
         if not all(np.all(np.isfinite(m)) for m in mats):
             raise ValueError(f"{name}: state-space matrices contain non-finite values")
-        obj = _ss2tf(*mats)
+        # the realization's poles, for the denominator and kept (``Rational.poles``)
+        poles = np.linalg.eigvals(mats[0]) if mats[0].shape[0] else None
+        obj = _ss2tf(mats[0], mats[1], mats[2], mats[3], eigenvalues=poles)
         realization = (mats[0], mats[1], mats[2], mats[3])
     if types is not None and isinstance(obj, types[1]):
         if obj.ninputs != 1 or obj.noutputs != 1:
@@ -307,7 +316,10 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
             f"{name}: improper system, numerator order {len(num) - 1} > denominator order "
             f"{len(den) - 1}"
         )
-    return Rational(num=num, den=den, ss=realization)
+    out = Rational(num=num, den=den, ss=realization)
+    if poles is not None:
+        out.__dict__["_poles"] = poles  # what ``_poles`` computes: eigvals of A
+    return out
 
 
 def check_delay(delay_s: float, name: str = "delay_s") -> float:
