@@ -89,25 +89,31 @@ def vehicle_columns(
         onsets = olop_gains(vehicle.rate_response, distinct, vehicle.rate_limit_rad_s,
                             vehicle.command_amplitude_rad)  # fmt: skip
     by_gain = {}
+    shared = _floats(attitude)  # the aircraft's columns, converted once for every gain
     for k, pv, onset, cycle in zip(distinct, analyses, onsets, cycles, strict=True):
-        out: dict[str, float | str] = {
+        out = _floats({
             "k_crit": pv.k_crit,
             "omega_crit_rad_s": pv.omega_crit_rad_s,
             "gain_margin_db": pv.gain_margin_db,
             "phase_margin_deg": pv.phase_margin_deg,
             "crossover_rad_s": pv.crossover_rad_s,
-        }
-        out |= attitude
-        out |= cycle
-        out |= {
+        })  # fmt: skip
+        out |= shared
+        out |= _floats(cycle)
+        out |= _floats({
             "olop_frequency_rad_s": onset.olop_frequency_rad_s,
             "olop_phase_deg": onset.olop_phase_deg,
             "olop_gain_db": onset.olop_gain_db,
             "olop_predicts_pio": onset.olop_predicts_pio,
             "olop_reason": onset.reason,
-        }
-        by_gain[k] = {name: v if isinstance(v, str) else float(v) for name, v in out.items()}
+        })  # fmt: skip
+        by_gain[k] = out
     return [dict(by_gain[float(g)]) for g in gains]
+
+
+def _floats(columns: dict) -> dict[str, float | str]:
+    """``columns`` with every value but a string as a Python float (bools 0/1)."""
+    return {name: v if isinstance(v, str) else float(v) for name, v in columns.items()}
 
 
 def loop_columns_batch(
