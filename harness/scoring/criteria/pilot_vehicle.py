@@ -11,15 +11,16 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq
 
-from harness.core.memo import Memo, arrays_key
-from harness.scoring.criteria._response import Response, refine
-from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Rational, as_rational
-from harness.scoring.criteria.attitude_batch import attitude_criteria_many
-from harness.scoring.criteria.bandwidth import BandwidthResult
-from harness.scoring.criteria.cap import cap_from_longitudinal, short_period
+from harness.core.memo import Memo
+from harness.scoring.criteria._response import refine
+from harness.scoring.criteria._system import Rational
+from harness.scoring.criteria.aircraft_columns import (
+    attitude_columns,
+    attitude_key,
+    batch_attitude_columns,
+    controlled_element,
+)
 from harness.scoring.criteria.describing import saturation_df
-from harness.scoring.criteria.gibson import PhaseRateResult
 from harness.scoring.criteria.loop import LoopResult, loop_analysis
 from harness.scoring.criteria.loop_batch import loop_analysis_many
 from harness.scoring.criteria.olop import OlopResult
@@ -31,10 +32,9 @@ if TYPE_CHECKING:  # python-control (it loads matplotlib): only for the rate-lim
 
 # Loops here roll off well before 100 rad/s, so no crossing above it can set k_crit.
 OMEGA_RANGE_RAD_S = (1e-3, 1e2)
-# The band of the attitude criteria starts at this fraction of the airframe's
-# short-period frequency: above the phugoid (0.07 rad/s for the Etkin 747, whose short
-# period is 0.96 rad/s), below anything the pilot closes a loop on.
-BAND_FRACTION_OF_SHORT_PERIOD = 0.25
+# An aircraft's attitude columns, kept by value (``core/memo.py``): the runner puts an
+# aircraft's runs next to each other, but where a batch is cut they span two.
+_ATTITUDE: Memo[dict[str, float | str]] = Memo(4096)
 
 
 def loop_analysis_of(loop: PilotVehicleLoop) -> LoopResult:
@@ -48,110 +48,6 @@ def loop_analyses(vehicle: VehicleLoop, gains: Sequence[float]) -> list[LoopResu
     gets, to the last bit."""
     loop = (controlled_element(vehicle), vehicle.pilot_num, vehicle.pilot_den, vehicle.delay_s)
     return loop_analysis_many([loop], [gains], omega_range_rad_s=OMEGA_RANGE_RAD_S)[0]
-
-
-def short_period_columns(vehicle: VehicleLoop) -> dict[str, float]:
-    """The airframe's short period, CAP and its Level for the loop's category
-    (``cap.py``); NaN without an airframe model or a short-period pair, CAP NaN where
-    n/α is not positive (a reversed lift slope)."""
-    nan = math.nan
-    out = {"omega_sp_rad_s": nan, "zeta_sp": nan, "cap_per_g_s2": nan, "level_cap": nan}
-    if vehicle.airframe_a is None or not math.isfinite(vehicle.u0_m_s):
-        return out
-    try:
-        w_sp, z_sp = short_period(np.linalg.eigvals(vehicle.airframe_a))
-    except ValueError:
-        return out
-    out |= {"omega_sp_rad_s": w_sp, "zeta_sp": z_sp}
-    try:
-        sp = cap_from_longitudinal(vehicle.airframe_a, vehicle.u0_m_s, vehicle.category)
-    except ValueError:
-        return out
-    return out | {"cap_per_g_s2": sp.cap_per_g_s2, "level_cap": sp.level}
-
-
-def short_period_scale_rad_s(airframe_a: np.ndarray | None) -> float:
-    """``sqrt(|λ1 λ2|)`` of the airframe's two largest-magnitude eigenvalues (rad/s): ω_sp
-    for a short-period pair, the same scale for a statically unstable airframe (two real
-    roots of opposite sign); 0 without an airframe (then the band is the whole grid)."""
-    if airframe_a is None:
-        return 0.0
-    lam = np.linalg.eigvals(airframe_a)
-    pair = lam[np.argsort(-np.abs(lam))[:2]]
-    return float(np.sqrt(abs(np.real(pair[0] * pair[1]))))
-
-
-def attitude_response(vehicle: VehicleLoop) -> Response:
-    """The frequency response of ``-θ/p``: nose-up attitude per nose-up command."""
-    return Response(controlled_element(vehicle).negated())
-
-
-# What depends on the aircraft alone, kept by value (``core/memo.py``): the runner puts
-# an aircraft's runs next to each other, but where a batch is cut they span two.
-_CONTROLLED: Memo[Rational] = Memo(1024)
-_ATTITUDE: Memo[dict[str, float | str]] = Memo(4096)
-
-
-def controlled_element(vehicle: VehicleLoop) -> Rational:
-    """``θ/p`` as a validated system, one object per aircraft (``aircraft_key``): the
-    loops of every pilot that flies it share its values on their grid."""
-    return _CONTROLLED.get(
-        vehicle.aircraft_key, lambda: as_rational(vehicle.theta_per_cmd, "controlled_element")
-    )
-
-
-def attitude_key(vehicle: VehicleLoop) -> tuple:
-    """What the attitude columns depend on, by value: vehicles with one key share them."""
-    airframe = () if vehicle.airframe_a is None else arrays_key(vehicle.airframe_a)
-    return (vehicle.aircraft_key, vehicle.response_type, vehicle.category,
-            vehicle.aircraft_class, vehicle.criteria_model, airframe, vehicle.u0_m_s)  # fmt: skip
-
-
-def attitude_columns(vehicle: VehicleLoop, resp: Response | None = None) -> dict[str, float | str]:
-    """The columns that depend on the aircraft alone (pilot out of the loop): bandwidth by
-    the loop's response type in the band above the phugoid, phase delay, their Level for
-    the loop's class and category, the phase rate of ``-θ/p``, and the short period/CAP.
-    ``resp``: its ``attitude_response`` if the caller has it."""
-    sp = short_period_columns(vehicle)
-    band_lo = band_lo_rad_s(vehicle)
-    if resp is None:
-        resp = attitude_response(vehicle)  # one response for both criteria
-    # bandwidth_of and phase_rate_of, by the batch path of one (what a batch gets)
-    settings = (vehicle.category, vehicle.response_type, vehicle.aircraft_class, band_lo)
-    bw, rate = attitude_criteria_many(ResponseStack([resp]), [settings])[0]
-    return attitude_row(vehicle, bw, rate, band_lo, sp)
-
-
-def band_lo_rad_s(vehicle: VehicleLoop) -> float:
-    """Where the band of the attitude criteria starts (rad/s)."""
-    return BAND_FRACTION_OF_SHORT_PERIOD * short_period_scale_rad_s(vehicle.airframe_a)
-
-
-def attitude_row(
-    vehicle: VehicleLoop,
-    bw: BandwidthResult,
-    rate: PhaseRateResult,
-    band_lo: float,
-    sp: dict[str, float],
-) -> dict[str, float | str]:
-    """The attitude columns from the vehicle's bandwidth, phase rate, band and short
-    period (``attitude_columns``)."""
-    return {
-        "omega_180_rad_s": bw.omega_180_rad_s,
-        "bandwidth_rad_s": bw.bandwidth_rad_s,
-        "bandwidth_gain_rad_s": bw.bandwidth_gain_rad_s,
-        "bandwidth_phase_rad_s": bw.bandwidth_phase_rad_s,
-        "phase_delay_s": bw.phase_delay_s,
-        "level_bandwidth": bw.level,
-        "bandwidth_band_lo_rad_s": float(band_lo),
-        "bandwidth_reason": bw.reason,
-        "phase_rate_deg_hz": rate.phase_rate_deg_hz,
-        **sp,
-        "response_type": vehicle.response_type,
-        "hq_category": vehicle.category,
-        "hq_class": vehicle.aircraft_class,
-        "criteria_model": vehicle.criteria_model,
-    }
 
 
 def loop_columns(
@@ -193,25 +89,31 @@ def vehicle_columns(
         onsets = olop_gains(vehicle.rate_response, distinct, vehicle.rate_limit_rad_s,
                             vehicle.command_amplitude_rad)  # fmt: skip
     by_gain = {}
+    shared = _floats(attitude)  # the aircraft's columns, converted once for every gain
     for k, pv, onset, cycle in zip(distinct, analyses, onsets, cycles, strict=True):
-        out: dict[str, float | str] = {
+        out = _floats({
             "k_crit": pv.k_crit,
             "omega_crit_rad_s": pv.omega_crit_rad_s,
             "gain_margin_db": pv.gain_margin_db,
             "phase_margin_deg": pv.phase_margin_deg,
             "crossover_rad_s": pv.crossover_rad_s,
-        }
-        out |= attitude
-        out |= cycle
-        out |= {
+        })  # fmt: skip
+        out |= shared
+        out |= _floats(cycle)
+        out |= _floats({
             "olop_frequency_rad_s": onset.olop_frequency_rad_s,
             "olop_phase_deg": onset.olop_phase_deg,
             "olop_gain_db": onset.olop_gain_db,
             "olop_predicts_pio": onset.olop_predicts_pio,
             "olop_reason": onset.reason,
-        }
-        by_gain[k] = {name: v if isinstance(v, str) else float(v) for name, v in out.items()}
+        })  # fmt: skip
+        by_gain[k] = out
     return [dict(by_gain[float(g)]) for g in gains]
+
+
+def _floats(columns: dict) -> dict[str, float | str]:
+    """``columns`` with every value but a string as a Python float (bools 0/1)."""
+    return {name: v if isinstance(v, str) else float(v) for name, v in columns.items()}
 
 
 def loop_columns_batch(
@@ -232,12 +134,13 @@ def loop_columns_batch(
     gains_of = [[loops[i].gain for i in m] for m in groups.values()]
     onsets, analyses = batch_onsets(vehicles, gains_of), batch_analyses(vehicles, gains_of)
     cycles = batch_clip_cycles(vehicles, gains_of, analyses)
-    found = batch_attitude_columns([v for v in vehicles if _ATTITUDE.find(attitude_key(v)) is None])
-    for members, onset, analysis, cycle in zip(groups.values(), onsets, analyses, cycles,
-                                               strict=True):  # fmt: skip
+    keys = [attitude_key(v) for v in vehicles]
+    todo = [(v, k) for v, k in zip(vehicles, keys, strict=True) if _ATTITUDE.find(k) is None]
+    found = batch_attitude_columns([v for v, _ in todo], [k for _, k in todo])
+    for members, onset, analysis, cycle, key in zip(groups.values(), onsets, analyses, cycles,
+                                                    keys, strict=True):  # fmt: skip
         vehicle = loops[members[0]].vehicle
         try:
-            key = attitude_key(vehicle)
             attitude = _ATTITUDE.find(key)
             if attitude is None:
                 attitude = _ATTITUDE.put(key, found.get(key) or attitude_columns(vehicle))
@@ -263,53 +166,6 @@ def batch_onsets(
                                   [v.command_amplitude_rad for v in vehicles]))  # fmt: skip
     except (ValueError, np.linalg.LinAlgError):
         return [None] * len(vehicles)
-
-
-def batch_attitudes(vehicles: Sequence[VehicleLoop]) -> dict[tuple, Response]:
-    """The ``attitude_response`` of each distinct ``attitude_key``, with the -180° and
-    -135° crossings the attitude criteria search found for all at once
-    (``_stacked.phase_crossings``). A vehicle whose response fails is left out (it is
-    computed, or fails, on its own); if the joint search fails, each searches alone."""
-    out: dict[tuple, Response] = {}
-    for vehicle in vehicles:
-        key = attitude_key(vehicle)
-        if key not in out:
-            try:
-                out[key] = attitude_response(vehicle)
-            except (ValueError, np.linalg.LinAlgError):
-                continue
-    if out:
-        stack = ResponseStack(list(out.values()))
-        for target_deg in ATTITUDE_PHASES_DEG:
-            try:
-                phase_crossings(stack, target_deg)
-            except (ValueError, np.linalg.LinAlgError):
-                pass
-    return out
-
-
-ATTITUDE_PHASES_DEG = (-180.0, -135.0)  # the phases bandwidth and phase rate search
-
-
-def batch_attitude_columns(vehicles: Sequence[VehicleLoop]) -> dict[tuple, dict[str, float | str]]:
-    """``attitude_columns`` of each distinct ``attitude_key`` of ``vehicles``, all at once
-    (``attitude_batch.attitude_criteria_many``); a vehicle left out (its response or the
-    joint search failed) computes its own, or fails, alone."""
-    responses = batch_attitudes(vehicles)
-    first: dict[tuple, VehicleLoop] = {}
-    for vehicle in vehicles:
-        first.setdefault(attitude_key(vehicle), vehicle)
-    keys = list(responses)
-    try:
-        sps = [short_period_columns(first[k]) for k in keys]
-        los = [band_lo_rad_s(first[k]) for k in keys]
-        settings = [(first[k].category, first[k].response_type, first[k].aircraft_class, lo)
-                    for k, lo in zip(keys, los, strict=True)]  # fmt: skip
-        criteria = attitude_criteria_many(ResponseStack([responses[k] for k in keys]), settings)
-    except (ValueError, np.linalg.LinAlgError):
-        return {}
-    return {k: attitude_row(first[k], bw, rate, lo, sp)
-            for k, (bw, rate), lo, sp in zip(keys, criteria, los, sps, strict=True)}  # fmt: skip
 
 
 def batch_analyses(
