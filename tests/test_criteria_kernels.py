@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from numba import njit
 
+from harness.core.jit import njit
 from harness.scoring.criteria._kernels import _divide, closed_rate_loops
 from harness.scoring.criteria._resolvent import triangular_solve
 from harness.scoring.criteria.rate_loop import _closed
@@ -48,7 +48,7 @@ def test_closed_rate_loops_equal_the_closed_form_and_its_ratio() -> None:
     np.testing.assert_allclose(big_q, want_f / (1.0 + want_l), rtol=1e-12)
 
 
-@njit(cache=False, error_model="numpy")
+@njit(cache=False, error_model="numpy")  # lazy: ``_divide`` is rebound to its kernel
 def _divide_all(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     for i in range(a.size):
         out[i] = _divide(a[i], b[i])

@@ -86,7 +86,7 @@ def replay(args: argparse.Namespace) -> Answer | None:
     try:
         text = campaign_bytes(args)
         out = out_dir(args, text) if text is not None else None
-        if out is None or not os.access(out, os.W_OK | os.X_OK):
+        if text is None or out is None or not os.access(out, os.W_OK | os.X_OK):
             return None  # a folder the full path refuses to run into (a read-only medium)
         record = json.loads((out / RECORD_NAME).read_text(encoding="utf-8"))
         with _shared_lock(out) as locked:

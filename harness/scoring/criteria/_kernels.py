@@ -14,7 +14,8 @@ gives inf/nan, as in numpy.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from harness.core.jit import njit
 
 
 @njit(cache=True, error_model="numpy")
