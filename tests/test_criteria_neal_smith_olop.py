@@ -7,7 +7,7 @@ import pytest
 from scipy.optimize import brentq
 
 from harness.scoring.criteria import neal_smith, neal_smith_level, olop
-from harness.scoring.criteria.olop import DF_LOCUS_BOUNDARY
+from harness.scoring.criteria.olop import df_locus_boundary
 
 
 def _closed_loop(r, num, den, w, tau=0.3):
@@ -91,11 +91,11 @@ def test_olop_with_delay_and_boundary():
         a,
         feedforward=([k], [1.0]),
         open_loop_delay_s=tau,
-        boundary=DF_LOCUS_BOUNDARY,
+        boundary=df_locus_boundary(),
     )
     assert res.olop_frequency_rad_s == pytest.approx(w_on, rel=1e-9)
     assert res.olop_phase_deg == pytest.approx(-90.0 - np.rad2deg(w_on * tau), rel=1e-9)
-    pts = np.asarray(DF_LOCUS_BOUNDARY)
+    pts = np.asarray(df_locus_boundary())
     b = np.interp(res.olop_phase_deg, pts[:, 0], pts[:, 1])
     assert res.boundary_gain_db == pytest.approx(b)
     assert res.olop_predicts_pio == float(res.olop_gain_db > b)

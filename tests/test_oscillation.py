@@ -230,3 +230,14 @@ def test_batch_matches_single() -> None:
 def test_batch_refuses_unknown_option() -> None:
     with pytest.raises(TypeError, match="no_such"):
         envelope_growth_batch(np.zeros((100, 2)), DT_S, no_such=1.0)
+
+
+@pytest.mark.parametrize("width", [3, 5, 7, 9, 21, 41, 101, 201, 401])
+def test_savgol_weights_are_scipys_to_the_bit(width):
+    from scipy.signal import savgol_coeffs
+
+    from harness.scoring.oscillation import savgol_weights
+
+    ours, scipys = savgol_weights(width), savgol_coeffs(width, 2)
+    assert ours.dtype == scipys.dtype and ours.shape == scipys.shape
+    assert np.array_equal(ours, scipys)  # every bit, not approximately

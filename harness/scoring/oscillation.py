@@ -132,15 +132,27 @@ def _empty(valid_s: float) -> OscillationSummary:
     return OscillationSummary(nan, nan, nan, nan, nan, 0, False, valid_s)
 
 
+def savgol_weights(width: int) -> np.ndarray:
+    """``scipy.signal.savgol_coeffs(width, 2)`` for an odd ``width``: the same least
+    squares by ``scipy.linalg.lstsq`` with the same cutoff, so the same bits (tested),
+    without importing ``scipy.signal`` (0.75 s, paid by every worker at its first run)."""
+    from scipy.linalg import lstsq
+
+    half = width // 2
+    x = np.arange(-half, width - half, dtype=np.float64)[::-1]
+    powers = x ** np.arange(3, dtype=np.float64).reshape(-1, 1)
+    unit = np.zeros(3)
+    unit[0] = 1.0
+    return lstsq(powers, unit, cond=np.finfo(np.float64).eps * max(powers.shape))[0]
+
+
 @functools.lru_cache(maxsize=16)
 def _smoother(width: int) -> tuple[np.ndarray, int]:
     """Quadratic Savitzky-Golay smoothing over ``width`` samples (odd) as correlation
     weights (reversed, as ``scipy.ndimage.convolve1d`` applies them), and their symmetry
     as ``scipy.ndimage.correlate1d`` tells it (1 symmetric, -1 antisymmetric, 0 neither,
     within ``DBL_EPSILON``): the arithmetic it would use."""
-    from scipy.signal import savgol_coeffs  # loaded when a run is scored
-
-    w = np.ascontiguousarray(savgol_coeffs(width, 2)[::-1], dtype=np.float64)
+    w = np.ascontiguousarray(savgol_weights(width)[::-1], dtype=np.float64)
     h, eps = width // 2, np.finfo(float).eps
     if np.all(np.abs(w[h + 1 :] - w[h - 1 :: -1]) <= eps):
         return w, 1

@@ -38,12 +38,11 @@ from harness.scoring.criteria.gibson import (
 )
 from harness.scoring.criteria.loop import LoopResult, loop_analysis, open_loop
 from harness.scoring.criteria.neal_smith import NealSmithResult, neal_smith, neal_smith_level
-from harness.scoring.criteria.olop import DF_LOCUS_BOUNDARY, DUDA_BOUNDARY, OlopResult, olop
+from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, df_locus_boundary, olop
 
 __all__ = [
     "BANDWIDTH_LEVELS",
     "CAP_LEVELS",
-    "DF_LOCUS_BOUNDARY",
     "DUDA_BOUNDARY",
     "BandwidthResult",
     "DropbackResult",
@@ -59,6 +58,7 @@ __all__ = [
     "cap",
     "cap_from_longitudinal",
     "cap_level",
+    "df_locus_boundary",
     "dropback",
     "limit_cycles",
     "loop_analysis",

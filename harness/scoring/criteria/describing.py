@@ -36,7 +36,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq, root
 
 from harness.scoring.criteria._system import (
     SystemLike,
@@ -102,6 +101,8 @@ def rate_limiter_df_rho(rho: float) -> complex:
     else:
         i = int(neg[0])
         lo = grid[i - 1] if i > 0 else th_0 + 1e-12
+        from scipy.optimize import brentq  # not at import: 0.27 s
+
         th_m = brentq(gap, lo, grid[i], xtol=1e-14)
     i_s, i_c = _ramp(-s_l - rho * th_0, rho, th_0, th_m)
     i_s += (th_l - th_m) / 2.0 - (np.sin(2 * th_l) - np.sin(2 * th_m)) / 4.0
@@ -230,6 +231,8 @@ def limit_cycles(
         return [p.real, p.imag]
 
     found: list[tuple[float, float]] = []
+    from scipy.optimize import root  # not at import: 0.27 s
+
     for w0 in np.logspace(np.log10(w_lo), np.log10(w_hi), 24):
         for frac in np.logspace(-2.0, -0.02, 8):
             a0 = lev / (frac * w0) if nonlinearity == "rate" else lev / frac

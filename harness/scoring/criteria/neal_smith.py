@@ -33,7 +33,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from harness.core.statespace import pade
 from harness.scoring.criteria._response import log_grid
@@ -201,6 +200,8 @@ def neal_smith(
     lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]
     best = grid[i]
     if hi > lo:
+        from scipy.optimize import minimize_scalar  # not at import: 0.27 s
+
         res = minimize_scalar(cost, bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
         if np.isfinite(res.fun) and res.fun <= costs[i]:
             best = float(res.x)

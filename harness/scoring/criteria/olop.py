@@ -20,17 +20,17 @@ published line as reproduced in Gilbreath's AFIT OLOP study (2001): through (ope
 phase deg, gain dB) (-180, 0), (-160, 0), (-140, 1.1), (-120, 2.5), (-100, 5.5),
 (-90, 7.5), (-60, 13.5). An OLOP whose phase lies outside the chart's range
 (-180°...-60°) is not judged: ``olop_predicts_pio`` is NaN and ``reason`` says why.
-:data:`DF_LOCUS_BOUNDARY` (the -1/N locus of the rate-limiter describing function,
+:func:`df_locus_boundary` (the -1/N locus of the rate-limiter describing function,
 extended left at 0 dB to -220°) stays available through ``boundary``.
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._system import (
@@ -45,7 +45,11 @@ from harness.scoring.criteria.describing import RHO_TRIANGLE, rate_limiter_df_rh
 UNIT = ([1.0], [1.0])  # the unit transfer function
 
 
-def _df_locus() -> tuple[tuple[float, float], ...]:
+@functools.cache
+def df_locus_boundary() -> tuple[tuple[float, float], ...]:
+    """The describing-function locus as a boundary (phase deg, gain dB), ascending phase
+    (made at first use: it needs ``scipy.optimize``, 0.27 s to import, which no run
+    needs)."""
     rho = np.concatenate(
         [np.linspace(0.999, RHO_TRIANGLE, 40), np.geomspace(RHO_TRIANGLE, 0.02, 40)[1:]]
     )
@@ -55,9 +59,6 @@ def _df_locus() -> tuple[tuple[float, float], ...]:
         pts.append((float(-180.0 - np.rad2deg(np.angle(n))), float(-20 * np.log10(abs(n)))))
     return tuple(pts)
 
-
-DF_LOCUS_BOUNDARY: tuple[tuple[float, float], ...] = _df_locus()
-"""The describing-function locus as a boundary (phase deg, gain dB), ascending phase."""
 
 DUDA_BOUNDARY: tuple[tuple[float, float], ...] = (
     (-180.0, 0.0),
@@ -159,6 +160,8 @@ def olop(
     if i == 0:
         w_on = float(grid[0])
     else:
+        from scipy.optimize import brentq  # not at import: 0.27 s
+
         w_on = float(brentq(lambda w: float(log_ratio(w)), grid[i - 1], grid[i], xtol=1e-13))
     phase = resp.phase_deg(w_on)
     gain = resp.gain_db(w_on)

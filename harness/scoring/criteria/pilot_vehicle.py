@@ -9,7 +9,6 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.optimize import brentq
 
 from harness.core.memo import Memo
 from harness.scoring.criteria._response import refine
@@ -202,6 +201,8 @@ def saturation_cycle(
     if not (math.isfinite(crit.k_crit) and crit.k_crit < 1.0):
         return math.nan, math.nan
     # N(A) decreases from 1 at A = level towards 0: bracket and solve N(A) = k_crit
+    from scipy.optimize import brentq  # not at import: 0.27 s
+
     amp = brentq(lambda a: saturation_df(a, level) - crit.k_crit, level, level * 1e6)
     return float(amp), crit.omega_crit_rad_s
 
