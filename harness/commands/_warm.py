@@ -38,11 +38,8 @@ def early_workers(
     before it is imported would not know)."""
     n = args.workers or os.cpu_count() or 1
     fresh = out is not None and (args.fresh or not (out / DB_NAME).exists())
-    plugins = text is None or b"plugins" in text  # unreadable, or may name some
-    if text is None or plugins or args.dask or args.flightgear or args.workers < 0:
-        yield None
-        return
-    if n <= 1 or not fresh:
+    unsure = text is None or b"plugins" in text  # unreadable, or it may name plugins
+    if text is None or unsure or args.dask or args.flightgear or n <= 1 or not fresh:
         yield None
         return
     import harness.campaign.keys  # noqa: F401 (the sections: imported once, then forked)
