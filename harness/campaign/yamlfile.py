@@ -67,13 +67,18 @@ class _BoundedLoader(yaml.SafeLoader):
 
 def read_text(path: str | Path) -> str:
     """The text of ``path``: UTF-8, at most ``MAX_FILE_BYTES``; a ``UserError`` otherwise."""
+    return decode(read_bytes(path), path)
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The bytes of ``path``, at most ``MAX_FILE_BYTES + 1`` (``decode`` refuses more);
+    a ``UserError`` if it cannot be read."""
     path = Path(path)
     try:
         with path.open("rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
+            return f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
         raise UserError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    return decode(raw, path)
 
 
 def decode(raw: bytes, path: str | Path) -> str:

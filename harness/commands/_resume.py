@@ -37,14 +37,13 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from harness.campaign.yamlfile import MAX_FILE_BYTES, decode, parse
+from harness.campaign.yamlfile import MAX_FILE_BYTES, decode, parse, read_bytes
 from harness.core.atomic import write_text
 from harness.core.errors import UserError
+from harness.core.paths import DB_NAME, EXPORTS, LOCK_NAME, RECORDINGS_DIR
 
 RECORD_NAME = ".harness.resume.json"
-LOCK_NAME = ".harness.lock"  # the store's writer lock (``harness.execution.store``)
-STORE_FILES = ("results.sqlite", "results.sqlite-wal", "results.parquet", "results.csv",
-               "recordings")  # fmt: skip
+STORE_FILES = (DB_NAME, f"{DB_NAME}-wal", *EXPORTS, RECORDINGS_DIR)
 PACKAGES = ("harness", "pilots", "aircraft")
 VERSION = 1  # of the record's layout
 
@@ -101,9 +100,8 @@ def campaign_bytes(args: argparse.Namespace) -> bytes | None:
     """The campaign file as the full path is about to read it (None: unreadable, or
     larger than a campaign file may be: the full path refuses it with its message)."""
     try:
-        with Path(args.campaign).open("rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
-    except OSError:
+        raw = read_bytes(args.campaign)
+    except UserError:
         return None
     return raw if len(raw) <= MAX_FILE_BYTES else None
 

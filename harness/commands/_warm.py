@@ -21,11 +21,10 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from harness.core.paths import DB_NAME
+
 if TYPE_CHECKING:
     from harness.execution.workers import Workers
-
-DB_NAME = "results.sqlite"  # the store's database (``harness.execution.store``)
-MODULES = ("harness.execution.runner", "harness.core.kernels")
 
 
 @contextmanager
@@ -43,10 +42,10 @@ def early_workers(
         yield None
         return
     import harness.campaign.keys  # noqa: F401 (the sections: imported once, then forked)
-    from harness.execution.workers import Workers
+    from harness.execution.workers import WORKER_MODULES, Workers
 
     records = may_record(text)
-    with Workers(n, MODULES) as workers:
+    with Workers(n, WORKER_MODULES) as workers:
         for _ in range(n):
             workers.pool.submit(warm_up, records)  # starts the processes; each warms up
         yield workers

@@ -14,6 +14,9 @@ from pathlib import Path
 from harness.core.errors import UserError
 from harness.core.shown import terminal
 
+DB_NAME = "results.sqlite"  # the results store (``harness.execution.store``)
+EXPORTS = ("results.parquet", "results.csv")  # its tables, rewritten when it changed
+LOCK_NAME = ".harness.lock"  # held by the store's one writer
 RECORDINGS_DIR = "recordings"
 EXPORTS_DIR = "exports"
 RUN_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")  # a file name, never a path

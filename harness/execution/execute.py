@@ -37,7 +37,7 @@ from harness.execution.onset import (
 )
 from harness.execution.runner import MAX_BATCH, Outcome, batches, fly_batches
 from harness.execution.store import ResultsStore, encode_row
-from harness.execution.workers import Workers, blas_on_one_thread
+from harness.execution.workers import WORKER_MODULES, Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
 
 
@@ -247,7 +247,7 @@ def _worker_modules(campaign: Campaign) -> list[str]:
     """What a worker imports when it starts: the runner, the kernels and the campaign's
     plant kinds (a plant that loads its simulator lazily loads it once per worker, on
     its first task; the recording writer is imported by the first recording)."""
-    modules = ["harness.execution.runner", "harness.core.kernels"]
+    modules = list(WORKER_MODULES)
     kinds = sorted({spec.plant.kind for spec in campaign.runs})
     modules += [plant_kind(kind).build.__module__ for kind in kinds]
     return modules

@@ -9,6 +9,7 @@ import pandas as pd
 
 from harness.campaign.spec import RunSpec
 from harness.core.errors import UserError
+from harness.core.paths import DB_NAME
 from harness.execution.runner import Outcome, fly_batch
 from harness.execution.store import ResultsStore
 
@@ -17,7 +18,7 @@ def stored_spec(out: str | Path, run_id: str) -> RunSpec:
     """The spec of run ``run_id`` in the results store in ``out``; a one-line
     ``UserError`` when there is no store or no such run."""
     out = Path(out)
-    if not (out / "results.sqlite").is_file():
+    if not (out / DB_NAME).is_file():
         raise UserError(f"{out} holds no results (results.sqlite); run a campaign first")
     store = ResultsStore(out)
     try:

@@ -27,7 +27,7 @@ import numpy as np
 from harness.campaign.spec import RunSpec
 from harness.core.atomic import atomic_write
 from harness.core.errors import UserError
-from harness.core.paths import RECORDINGS_DIR, RUN_ID
+from harness.core.paths import DB_NAME, EXPORTS, LOCK_NAME, RECORDINGS_DIR, RUN_ID
 from harness.core.shown import terminal
 
 SCHEMA = """
@@ -40,9 +40,6 @@ CREATE TABLE IF NOT EXISTS runs (
 );
 """
 COLUMNS = {"meta": ("key", "value"), "runs": ("run_id", "seq", "spec", "row")}  # as SCHEMA
-DB_NAME = "results.sqlite"
-EXPORTS = ("results.parquet", "results.csv")
-LOCK_NAME = ".harness.lock"
 
 
 class ResultsStore:

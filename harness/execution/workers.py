@@ -23,6 +23,8 @@ from typing import Any
 
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
+# What every worker imports when it starts (a campaign adds its plant kinds' builders).
+WORKER_MODULES = ("harness.execution.runner", "harness.core.kernels")
 KILL_WAIT_S = 30.0  # bound on waiting for killed workers and the pool's thread (a hang guard)
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import pandas as pd
 
 from harness.core.errors import UserError
+from harness.core.paths import DB_NAME
 from harness.core.shown import command, terminal
 from harness.execution.store import ResultsStore
 from harness.outputs.report.markdown import text
@@ -60,7 +61,7 @@ class ReportContext:
 def open_results(out: Path) -> ResultsStore:
     """The store in ``out``; a ``UserError`` if there is none or it holds no runs."""
     out = Path(out)
-    if not (out / "results.sqlite").is_file():
+    if not (out / DB_NAME).is_file():
         first = command("harness", "run", "CAMPAIGN.yaml", "--out", out)
         raise UserError(f"{terminal(out)} holds no results (no results.sqlite); run a "
                         f"campaign first: {first}")  # fmt: skip
