@@ -22,9 +22,10 @@ sys.path.insert(0, str(Path(__file__).parent))
 from bench_stage1_single import python_control_loop
 
 from harness.campaign.campaign_file import load_campaign
-from harness.execution.execute import Options, fly_task, make_tasks, run_campaign
+from harness.execution.execute import Options, run_campaign
 from harness.execution.onset import resolve_onsets
 from harness.execution.runner import fly_batch, fly_batches
+from harness.execution.tasks import fly_task, make_tasks
 from harness.execution.workers import Workers, one_blas_thread
 
 CAMPAIGN = Path(__file__).parents[1] / "campaigns" / "paper_stage1.yaml"

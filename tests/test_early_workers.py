@@ -52,3 +52,34 @@ def test_the_workers_load_rerun_early_unless_the_file_records_nothing():
     assert may_record(b"name: a\nrecord: all\n") is True
     assert may_record(b"name: a\n") is True  # the default, pio, records the PIO runs
     assert may_record(b"name: [unclosed\n") is True  # in doubt: the full path says why
+
+
+def _where() -> tuple[int, int | None, bool, bool, int]:
+    """In a worker: its parent, the warm server's pid as it knows it, whether numba's
+    dispatcher for the envelope kernel and scipy.linalg were there before its first task,
+    and its own pid."""
+    import os
+    import sys
+
+    from harness.core.kernels import first_violation
+    from harness.execution import warm_server
+
+    loaded = bool(getattr(first_violation, "signatures", None))
+    return os.getppid(), warm_server.SERVER_PID, loaded, "scipy.linalg" in sys.modules, os.getpid()
+
+
+def test_warm_workers_are_forked_from_the_server_with_its_kernels_loaded():
+    import os
+
+    from harness.execution import warm_server
+    from harness.execution.workers import Workers
+
+    warm_server.start()
+    with Workers(2, warm=True) as workers:
+        got = workers.map(_where, [(), (), (), ()])
+    servers = {server for _, server, *_ in got}
+    assert len(servers) == 1 and None not in servers and os.getpid() not in servers
+    assert all(parent == server for parent, server, *_ in got)  # forked by the server
+    assert all(loaded and linalg for _, _, loaded, linalg, _ in got)  # warm at their start
+    assert len({pid for *_, pid in got}) <= 2
+    assert not multiprocessing.active_children()  # stopped with the context

@@ -61,17 +61,22 @@ def wait_for_runs(proc: subprocess.Popen, out: Path, n: int = 1) -> None:
         time.sleep(0.05)
 
 
-def children(pid: int) -> list[int]:
-    """Pids whose parent is ``pid`` (from /proc)."""
-    found = []
+def descendants(pid: int) -> list[int]:
+    """Pids of the processes ``pid`` started, and of theirs (from /proc): the workers, and
+    the warm server they were forked from if there is one."""
+    parents = {}
     for entry in os.listdir("/proc"):
         if entry.isdigit():
             try:
                 fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
             except OSError:
                 continue
-            if int(fields[1]) == pid:
-                found.append(int(entry))
+            parents[int(entry)] = int(fields[1])
+    found, frontier = [], [pid]
+    while frontier:
+        below = [p for p, parent in parents.items() if parent in frontier]
+        found += below
+        frontier = below
     return found
 
 
@@ -118,8 +123,8 @@ def test_a_signal_to_the_parent_alone_stops_the_campaign_with_one_line(
     out = tmp_path / "o"
     proc = start(slow, out)
     wait_for_runs(proc, out)
-    workers = children(proc.pid)
-    assert len(workers) == 2
+    workers = descendants(proc.pid)
+    assert len(workers) >= 2  # the two workers (and the warm server)
     os.kill(proc.pid, signum)
     assert proc.wait(timeout=STOP_S) == code
     err = proc.stderr.read().decode()
@@ -134,7 +139,7 @@ def test_ctrl_c_to_the_whole_group_prints_one_line_and_no_worker_traceback(slow,
     out = tmp_path / "o"
     proc = start(slow, out)
     wait_for_runs(proc, out)
-    workers = children(proc.pid)
+    workers = descendants(proc.pid)
     os.killpg(proc.pid, signal.SIGINT)
     assert proc.wait(timeout=STOP_S) == 130
     err = proc.stderr.read().decode()
@@ -165,8 +170,8 @@ def test_the_workers_die_with_a_killed_parent_and_the_store_resumes(slow, tmp_pa
     out = tmp_path / "o"
     proc = start(slow, out)
     wait_for_runs(proc, out)
-    workers = children(proc.pid)
-    assert len(workers) == 2
+    workers = descendants(proc.pid)
+    assert len(workers) >= 2  # the two workers (and the warm server)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait(timeout=STOP_S)
     assert wait_gone(workers) == []

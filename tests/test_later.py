@@ -10,8 +10,8 @@ import pytest
 
 from harness.campaign.campaign_file import load_campaign
 from harness.core.errors import UserError
-from harness.execution.execute import Task, fly_task
 from harness.execution.later import Later
+from harness.execution.tasks import Task, fly_task
 from harness.outputs.recording import read_recording
 from harness.outputs.recording_policy import RECORDER
 

@@ -7,8 +7,8 @@ from __future__ import annotations
 import pytest
 
 from harness.campaign.campaign_file import load_campaign
-from harness.execution.execute import make_tasks
 from harness.execution.runner import MAX_BATCH, batches
+from harness.execution.tasks import make_tasks
 
 SWEEP = """
 name: tasks

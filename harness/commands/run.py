@@ -50,18 +50,19 @@ def run(args: argparse.Namespace) -> int:
 def fly(args: argparse.Namespace) -> Answer:
     """Load and validate the campaign, fly what its store lacks and print the summary;
     the answer is remembered for the next run of the same command."""
-    from harness import api
     from harness.commands import _resume
-    from harness.commands._compile import NOTE, kernels_compiled
-    from harness.commands._disk import recordings_warning
-    from harness.commands._flightgear import live_view, stream_stored_run
-    from harness.commands._progress import Bar
     from harness.commands._warm import early_workers
-    from harness.outputs.summary import summary_lines
 
     text = _resume.campaign_bytes(args)  # what the answer will be remembered under
     guess = _resume.out_dir(args, text) if text is not None else None
-    with early_workers(args, text, guess) as started:
+    with early_workers(args, text, guess) as started:  # warming up from now on
+        from harness import api
+        from harness.commands._compile import NOTE, kernels_compiled
+        from harness.commands._disk import recordings_warning
+        from harness.commands._flightgear import live_view, stream_stored_run
+        from harness.commands._progress import Bar
+        from harness.outputs.summary import summary_lines
+
         campaign = api.load_campaign(args.campaign, yes=args.yes)
         # Checked and resolved before anything is written; a viewing option, never a result.
         view = live_view(campaign, args.flightgear) if args.flightgear else None

@@ -9,14 +9,12 @@ do not depend on the number of workers or on Dask.
 
 from __future__ import annotations
 
-import json
-import math
 import os
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, NamedTuple, Protocol
+from typing import Any
 
 import pandas as pd
 
@@ -25,7 +23,6 @@ from harness.campaign.onset_config import OnsetConfig
 from harness.campaign.spec import RunSpec
 from harness.core.errors import UserError
 from harness.execution.dask_pool import DaskPool
-from harness.execution.later import Later
 from harness.execution.onset import (
     ONSET_TABLE,
     OnsetResult,
@@ -35,32 +32,11 @@ from harness.execution.onset import (
     references,
     resolve_onsets,
 )
-from harness.execution.runner import MAX_BATCH, Outcome, batches, fly_batches
-from harness.execution.store import ResultsStore, encode_row
+from harness.execution.runner import MAX_BATCH
+from harness.execution.store import ResultsStore
+from harness.execution.tasks import Recorder, fly_task, make_tasks
 from harness.execution.workers import WORKER_MODULES, Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
-
-
-@dataclass(frozen=True)
-class Task:
-    """Runs of one structure for one worker, flown as batches of at most ``max_batch``
-    members. The specs travel pickled, as the validated objects they are: cheaper to
-    ship than JSON a worker would parse and validate again."""
-
-    specs: list[RunSpec]
-    max_batch: int = MAX_BATCH
-
-
-class Flown(NamedTuple):
-    """One finished run as a task sends it back: what the store keeps, encoded by the
-    worker (``ResultsStore.add_encoded``), its status, and its row as the store's JSON
-    decodes (cheaper to unpickle here than JSON to decode)."""
-
-    run_id: str
-    status: str
-    spec_json: str
-    row_json: str
-    row: dict[str, Any]
 
 
 class Progress:
@@ -93,18 +69,6 @@ class Options:
     max_batch: int = MAX_BATCH  # members per simulation; 1 flies every run on its own
     recorder: Recorder | None = None  # writes a run's recording (the campaign's record:)
     started: Workers | None = None  # local workers the caller started (and stops)
-
-
-class Recorder(Protocol):
-    """What writes a finished run's recording in the worker that flew it (the outputs
-    layer's ``recording_policy.RECORDER``): picklable; it imports its writer (Rerun, half
-    a second) on its first recording, so a worker that records nothing never does."""
-
-    def __call__(
-        self, outcome: Outcome, out: Path, policy: str, later: Later | None = None
-    ) -> Path | None:
-        """Write ``outcome``'s recording under ``out`` if ``policy`` asks for it; with
-        ``later``, its last steps (the waiting ones) are left to ``later``."""
 
 
 def run_campaign(campaign: Campaign, options: Options) -> pd.DataFrame:
@@ -224,9 +188,7 @@ class _Pool:
         if workers is None:
             with blas_on_one_thread():  # also a BLAS first loaded inside
                 return [fn(*item) for item in items]
-        tagged = [(fn, i, item) for i, item in enumerate(items)]
-        got = dict(workers.unordered(_tagged, tagged))
-        return [got[i] for i in range(len(items))]
+        return workers.map(fn, items)
 
     def unordered(self, fn: Callable[..., Any], items: list[tuple]) -> Iterator[Any]:
         """``fn(*item)`` for every item, as they finish."""
@@ -237,10 +199,6 @@ class _Pool:
                     yield fn(*item)
         else:
             yield from workers.unordered(fn, items)
-
-
-def _tagged(fn: Callable[..., Any], i: int, item: tuple) -> tuple[int, Any]:
-    return i, fn(*item)
 
 
 def _worker_modules(campaign: Campaign) -> list[str]:
@@ -262,57 +220,3 @@ def named_as_now(frame: pd.DataFrame, runs: list[RunSpec], ids: list[str]) -> pd
     column = frame["run_id"]
     return frame.assign(name=column.map({k: s.name for k, s in first.items()}),
                         scenario=column.map({k: s.scenario for k, s in first.items()}))  # fmt: skip
-
-
-def make_tasks(specs: list[RunSpec], workers: int, max_batch: int = MAX_BATCH) -> list[Task]:
-    """Cut runs into tasks: runs of one structure, enough tasks to keep all workers busy.
-
-    Each structure's runs are cut into chunks of equal size (within one run), about two
-    per worker, and their number a multiple of the workers where the runs allow it, so
-    that the workers finish together (6 runs on 2 workers: 3 and 3, not 2, 2 and 2 with
-    one worker flying two). A task's runs fly as batches of at most ``max_batch``.
-    """
-    workers = max(1, workers)
-    limit = MAX_BATCH if max_batch > 1 else 16  # one run per simulation: small tasks
-    per_task = max(1, min(limit, math.ceil(len(specs) / (2 * workers))))
-    tasks = []
-    for group in batches(specs, max(1, len(specs))):
-        chunks = _even_chunks(len(group), math.ceil(len(group) / per_task), workers, limit)
-        start = 0
-        for k in range(chunks):
-            size = len(group) // chunks + (k < len(group) % chunks)
-            tasks.append(Task([specs[i] for i in group[start : start + size]], max_batch))
-            start += size
-    return tasks
-
-
-def _even_chunks(n: int, chunks: int, workers: int, limit: int) -> int:
-    """``chunks`` moved to a multiple of ``workers``: down if no chunk then holds more
-    than ``limit`` runs, else up (at most ``n``); unchanged if fewer than two rounds."""
-    if chunks <= workers or chunks % workers == 0:
-        return chunks
-    down = chunks - chunks % workers
-    if math.ceil(n / down) <= limit:
-        return down
-    return min(n, down + workers)
-
-
-def fly_task(task: Task, out: str, record: str, recorder: Recorder | None = None) -> list[Flown]:
-    """Fly one task (in a worker) and return each run as the store keeps it, in the
-    task's order; ``recorder`` writes the recordings the campaign's ``record`` policy
-    asks for (before the run is returned: a stored run has its recording)."""
-    specs = task.specs
-    flown: dict[int, Flown] = {}
-    # Records are reused batch to batch: each is recorded before the next batch flies;
-    # a recording's waiting steps run in the background while the next one is sent,
-    # and all of them are done before the task returns.
-    with Later() as later:
-        for done in fly_batches(specs, task.max_batch, reuse_records=True):
-            for i, outcome in done:
-                if recorder is not None and record != "none":
-                    recorder(outcome, Path(out), record, later)
-                row = outcome.row
-                text = encode_row(row)
-                flown[i] = Flown(row["run_id"], row["status"], specs[i].model_dump_json(),
-                                 text, json.loads(text))  # fmt: skip
-    return [flown[i] for i in range(len(specs))]

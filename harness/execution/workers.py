@@ -1,6 +1,8 @@
 """Local worker processes: started once per campaign, warm, and dying with their parent.
 
-The pool forks its workers once; each runs ``_start_worker`` first: it ignores SIGINT
+The pool forks its workers once, from this process (or from the warm server,
+``warm_server``, which has loaded numba, the kernels and the engine already); each runs
+``_start_worker`` first: it ignores SIGINT
 (a Ctrl-C reaches the whole process group: the parent decides and stops the workers),
 asks Linux to kill it when its parent dies (``PR_SET_PDEATHSIG``: a ``kill -9`` of the
 parent leaves no orphan), limits BLAS to one thread (parallelism comes from processes)
@@ -24,7 +26,7 @@ from typing import Any
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 # What every worker imports when it starts (a campaign adds its plant kinds' builders).
-WORKER_MODULES = ("harness.execution.runner", "harness.core.kernels")
+WORKER_MODULES = ("harness.execution.tasks", "harness.execution.onset", "harness.core.kernels")
 KILL_WAIT_S = 30.0  # bound on waiting for killed workers and the pool's thread (a hang guard)
 
 
@@ -61,25 +63,35 @@ def blas_on_one_thread() -> Iterator[None]:
         yield
 
 
-def _die_with_parent(parent_pid: int) -> None:
+def die_with_parent(parent_pid: int | None = None) -> None:
+    """Ask Linux to kill this process when its parent dies (``PR_SET_PDEATHSIG``); exit
+    now if the parent, ``parent_pid``, died before the request took effect."""
     if sys.platform.startswith("linux"):
         try:
             libc = ctypes.CDLL(None, use_errno=True)
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
         except (OSError, AttributeError):  # no prctl: the parent still stops its workers
             pass
-    if os.getppid() != parent_pid:  # the parent died before the request took effect
+    if parent_pid is not None and os.getppid() != parent_pid:
         os._exit(1)
 
 
-def _start_worker(parent_pid: int, modules: tuple[str, ...]) -> None:
+def _start_worker(parent_pid: int | None, modules: tuple[str, ...]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    _die_with_parent(parent_pid)
+    if parent_pid is None:  # forked by the warm server: it is the parent
+        from harness.execution import warm_server
+
+        parent_pid = warm_server.SERVER_PID or os.getppid()
+    die_with_parent(parent_pid)
     one_blas_thread_env()
     one_blas_thread()  # for the whole life of the worker
     for name in modules:
         importlib.import_module(name)
+
+
+def _tagged(fn: Callable[..., Any], i: int, item: tuple) -> tuple[int, Any]:
+    return i, fn(*item)
 
 
 def _forget(thread: Any) -> None:
@@ -105,16 +117,25 @@ class Workers:
         Processes.
     modules : iterable of str
         Modules every worker imports when it starts.
+    warm : bool
+        Fork the workers from the warm server (``warm_server.start``, which must have
+        been called), each when the pool first needs it; else fork them from this
+        process now.
     """
 
-    def __init__(self, n: int, modules: Iterable[str] = ()) -> None:
-        context = multiprocessing.get_context("fork")
+    def __init__(self, n: int, modules: Iterable[str] = (), *, warm: bool = False) -> None:
+        context = multiprocessing.get_context("forkserver" if warm else "fork")
         self.pool = ProcessPoolExecutor(
             max_workers=n,
             mp_context=context,
             initializer=_start_worker,
-            initargs=(os.getpid(), tuple(modules)),
+            initargs=(None if warm else os.getpid(), tuple(modules)),
         )
+
+    def map(self, fn: Callable[..., Any], items: Iterable[tuple]) -> list[Any]:
+        """``fn(*item)`` for every item, in the order of ``items``."""
+        got = dict(self.unordered(_tagged, [(fn, i, item) for i, item in enumerate(items)]))
+        return [got[i] for i in range(len(got))]
 
     def unordered(self, fn: Callable[..., Any], items: Iterable[tuple]) -> Iterator[Any]:
         """``fn(*item)`` for every item, yielded as they finish."""
