@@ -1,6 +1,7 @@
-"""``harness run`` into a fresh folder starts its workers before it validates the file
-(``commands/_warm``): the same table as on one worker, and the workers stopped whether
-the campaign flies or is refused."""
+"""``harness run`` into a fresh folder starts a warm server before it validates the file
+and forks its workers from it (``commands/_warm``, ``execution/warm_server``): the same
+table as on one worker, workers warm at their start, and stopped whether the campaign
+flies or is refused."""
 
 from __future__ import annotations
 
