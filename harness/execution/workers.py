@@ -2,11 +2,11 @@
 
 The pool forks its workers once, from this process (or from the warm server,
 ``warm_server``, which has loaded numba, the kernels and the engine already); each runs
-``_start_worker`` first: it ignores SIGINT
-(a Ctrl-C reaches the whole process group: the parent decides and stops the workers),
-asks Linux to kill it when its parent dies (``PR_SET_PDEATHSIG``: a ``kill -9`` of the
-parent leaves no orphan), limits BLAS to one thread (parallelism comes from processes)
-and imports what the campaign's plants need, so no task pays for an import.
+``_start_worker`` first: it ignores SIGINT (a Ctrl-C reaches the whole process group:
+the parent decides and stops the workers), asks Linux to kill it when its parent dies
+(``PR_SET_PDEATHSIG``: a ``kill -9`` of the parent leaves no orphan), limits BLAS to one
+thread (parallelism comes from processes) and imports what the campaign's plants need,
+so no task pays for an import.
 """
 
 from __future__ import annotations
@@ -119,8 +119,8 @@ class Workers:
         Modules every worker imports when it starts.
     warm : bool
         Fork the workers from the warm server (``warm_server.start``, which must have
-        been called), each when the pool first needs it; else fork them from this
-        process now.
+        been called), each when the pool first needs it; else fork them all from this
+        process at the first task.
     """
 
     def __init__(self, n: int, modules: Iterable[str] = (), *, warm: bool = False) -> None:
