@@ -14,8 +14,8 @@ ends when the process that started it ends; a worker dies with the server
 (``PR_SET_PDEATHSIG``). Only for workers that need nothing the parent imported after
 the server started (no plugins): a forked server knows only what it imported itself.
 As with any forkserver, each worker runs the main module again as ``__mp_main__`` (for
-``harness`` and ``python -m harness.cli``, definitions only): a script that starts a
-campaign must do it under ``if __name__ == "__main__":``.
+``harness`` and ``python -m harness.cli``, definitions only): a script that calls
+``harness.cli.main`` must do it under ``if __name__ == "__main__":``.
 """
 
 from __future__ import annotations
