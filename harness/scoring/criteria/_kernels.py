@@ -13,6 +13,8 @@ gives inf/nan, as in numpy.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from harness.core.jit import njit
@@ -49,22 +51,79 @@ def back_substitute(t, rhs, s, x):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def closed_rate_loops(g, p, member, gains, big_l, big_q):  # pragma: no cover - compiled
-    """Row r (vehicle ``member[r]`` at gain ``gains[r]``) at every grid frequency:
-    ``big_l[r, f] = L``, ``big_q[r, f] = F / (1 + L)`` (``rate_loop``'s module
-    docstring), from ``g`` ``(2, 2, V, F)`` and ``p`` ``(V, F)``, in place (the modulus
-    is left to numpy: numba's complex ``abs`` is ten times slower)."""
-    for r in range(member.size):
-        v = member[r]
+def closed_rate_loops(g, p, g_row, p_row, gains, big_l, big_q):  # pragma: no cover - compiled
+    """Row r (aircraft ``g_row[r]``, pilot path ``p_row[r]``, gain ``gains[r]``) at every
+    grid frequency: ``big_l[r, f] = L``, ``big_q[r, f] = F / (1 + L)`` (``rate_loop``'s
+    module docstring), from ``g`` ``(2, 2, A, F)`` and ``p`` ``(P, F)``, in place (the
+    modulus is left to numpy: numba's complex ``abs`` is ten times slower)."""
+    for r in range(g_row.size):
+        v, w = g_row[r], p_row[r]
         k = complex(gains[r], 0.0)  # numpy's real * complex: the real made complex
         for f in range(p.shape[1]):
             g_tv, g_tr, g_xv, g_xr = g[0, 0, v, f], g[0, 1, v, f], g[1, 0, v, f], g[1, 1, v, f]
-            kp = k * p[v, f]
+            kp = k * p[w, f]
             closing = 1.0 + kp * g_tr
             kp_xr = kp * g_xr
             loop = _divide(-(g_xv * closing - kp_xr * g_tv), closing)
             big_l[r, f] = loop
             big_q[r, f] = _divide(_divide(kp_xr, closing), 1.0 + loop)
+
+
+@njit(cache=True, error_model="numpy")
+def unwrapped_at(values, rows, reads, out):  # pragma: no cover - compiled
+    """``out[k, j] = unwrap_rows(np.angle(values[rows]))[k, j]`` at each ``j`` of
+    ``reads[k]`` (ascending, ``-1`` unused), to the last bit; ``out`` elsewhere untouched.
+
+    ``np.unwrap`` corrects a step only where ``|Δ angle| >= π``; two values in one closed
+    quadrant (by the signs of their parts, zeros' signs included, as ``atan2`` reads
+    them) are at most π/2 apart, so only steps that change quadrant (or meet a NaN) need
+    their angles. Their corrections are summed in order, as ``np.cumsum`` does.
+    """
+    pi, two_pi = np.pi, 2.0 * np.pi
+    width = reads.shape[1]
+    for k in range(rows.size):
+        r = rows[k]
+        total = 0.0
+        at = 0
+        while at < width and reads[k, at] < 0:
+            at += 1
+        while at < width and reads[k, at] == 0:
+            out[k, 0] = math.atan2(values[r, 0].imag, values[r, 0].real)
+            at += 1
+        for j in range(1, reads[k, width - 1] + 1):
+            zr, zi = values[r, j].real, values[r, j].imag
+            pr, pj = values[r, j - 1].real, values[r, j - 1].imag
+            if not (_quadrant(zr, zi) == _quadrant(pr, pj) and zr == zr and zi == zi
+                    and pr == pr and pj == pj):  # fmt: skip
+                d = math.atan2(zi, zr) - math.atan2(pj, pr)
+                if not (abs(d) < pi):
+                    mod = _remainder(d + pi, two_pi) + -pi
+                    if mod == -pi and d > 0:
+                        mod = pi
+                    total = total + (mod - d)
+            while at < width and reads[k, at] == j:
+                out[k, j] = math.atan2(zi, zr) + total
+                at += 1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _quadrant(re, im):  # pragma: no cover - compiled
+    """The closed quadrant of ``re + j im`` by the signs of its parts (a zero's sign
+    included, as ``atan2`` reads it): 0 to 3."""
+    return 2 * (math.copysign(1.0, im) < 0) + (math.copysign(1.0, re) < 0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _remainder(a, b):  # pragma: no cover - compiled
+    """``np.mod(a, b)`` of floats (``b != 0``) as numpy forms it: ``fmod``, moved into
+    ``b``'s sign; a zero takes ``b``'s sign."""
+    mod = np.fmod(a, b)  # exact, as C's fmod
+    if mod:
+        if (b < 0) != (mod < 0):
+            mod += b
+    else:
+        mod = math.copysign(0.0, b)
+    return mod
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.scoring.criteria._resolvent import ResolventStack
-from harness.scoring.criteria._response import refine_rows
+from harness.scoring.criteria._response import refine_rows, unwrap_rows
 from harness.scoring.criteria._system import Rational
 
 
@@ -294,19 +294,3 @@ def _per_row(
     cuts = np.searchsorted(rows, np.arange(n_rows + 1)).tolist()
     w_list, t_list = freqs.tolist(), targets.tolist()
     return [(w_list[a:b], t_list[a:b]) for a, b in itertools.pairwise(cuts)]
-
-
-def unwrap_rows(phase: np.ndarray) -> np.ndarray:
-    """``np.unwrap(phase, axis=1)`` (rad), to the last bit: numpy's correction computed
-    only at the steps it keeps (``|step| >= π``, few), then summed along each row as
-    numpy's ``cumsum`` of the corrections does."""
-    step = np.diff(phase, axis=1)
-    r, j = np.nonzero(~(np.abs(step) < np.pi))
-    d = step[r, j]
-    mod = np.mod(d + np.pi, 2 * np.pi) + -np.pi
-    mod[(mod == -np.pi) & (d > 0)] = np.pi
-    correction = np.zeros_like(step)
-    correction[r, j] = mod - d
-    out = phase.copy()
-    out[:, 1:] = phase[:, 1:] + np.cumsum(correction, axis=1)
-    return out

@@ -107,7 +107,7 @@ class Response:
             omega_range_rad_s = system_range(rational, self.delay_s)
         self.omega = frequency_grid(rational, *omega_range_rad_s, per_decade=per_decade)
         log_abs, angle = rational.log10_abs_angle(1j * self.omega)
-        raw = np.unwrap(angle)
+        raw = unwrap_rows(angle[None, :])[0]  # np.unwrap's, to the bit, cheaper
         ref = np.deg2rad(rational.low_frequency_phase_deg())
         raw += 2 * np.pi * np.round((ref - raw[0]) / (2 * np.pi))
         self._rational_phase_rad = raw
@@ -271,3 +271,19 @@ def refine_rows(
         done = fc == 0
         a, fa = np.where(done, c, a), np.where(done, fc, fa)
     return b
+
+
+def unwrap_rows(phase: np.ndarray) -> np.ndarray:
+    """``np.unwrap(phase, axis=1)`` (rad), to the last bit: numpy's correction computed
+    only at the steps it keeps (``|step| >= π``, few), then summed along each row as
+    numpy's ``cumsum`` of the corrections does."""
+    step = np.diff(phase, axis=1)
+    r, j = np.nonzero(~(np.abs(step) < np.pi))
+    d = step[r, j]
+    mod = np.mod(d + np.pi, 2 * np.pi) + -np.pi
+    mod[(mod == -np.pi) & (d > 0)] = np.pi
+    correction = np.zeros_like(step)
+    correction[r, j] = mod - d
+    out = phase.copy()
+    out[:, 1:] = phase[:, 1:] + np.cumsum(correction, axis=1)
+    return out

@@ -21,8 +21,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
-from harness.scoring.criteria._kernels import closed_rate_loops
-from harness.scoring.criteria._loop_rows import unwrap_rows
+from harness.scoring.criteria._kernels import closed_rate_loops, unwrapped_at
 from harness.scoring.criteria._resolvent import Resolvent
 from harness.scoring.criteria._response import log_grid, refine_rows
 from harness.scoring.criteria.olop import DUDA_BOUNDARY, OlopResult, no_onset, verdict
@@ -131,32 +130,40 @@ class RateLoopStack:
 
     def parts_grid(self, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of every vehicle at the grid ``omega`` (rad/s): G ``(2, 2, V, F)``
-        (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)``. G of each distinct aircraft
-        once (``ServoParts``, its ``Resolvent``)."""
+        (``[[G_θv, G_θr], [G_xv, G_xr]]``), P ``(V, F)`` (``distinct_parts_grid``'s,
+        one row per vehicle)."""
+        g, g_row, p, p_row = self.distinct_parts_grid(omega)
+        return g[:, :, g_row], p[p_row]
+
+    def distinct_parts_grid(
+        self, omega: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(G, g_row, P, p_row)``: G ``(2, 2, A, F)`` of each distinct aircraft at the
+        grid ``omega`` (rad/s), once (``ServoParts``, its ``Resolvent``), P ``(D, F)`` of
+        each distinct pilot path; vehicle v's are ``G[:, :, g_row[v]]``, ``P[p_row[v]]``."""
         omega = np.asarray(omega, float)
         s = 1j * omega
         key = omega.tobytes()
-        got: dict[int, np.ndarray] = {}  # id of a ServoParts -> its G (2, 2, F)
-        todo = []
-        for servo in {id(servo): servo for servo in self.servos}.values():
+        distinct = {id(servo): servo for servo in self.servos}
+        at = {key_: i for i, key_ in enumerate(distinct)}
+        parts = []
+        for servo in distinct.values():
             kept = servo.on_grid.find(key)
             if kept is None:
-                todo.append(servo)
-            else:
-                got[id(servo)] = kept
-        for servo in todo:
-            g_servo = np.moveaxis(servo.resolvent.values(s), 0, -1)  # (2, 2, F)
-            got[id(servo)] = servo.on_grid.put(key, g_servo)
-        g = np.stack([got[id(servo)] for servo in self.servos], axis=2)
-        return g, self._pilot_paths_grid(s)
+                g_servo = np.moveaxis(servo.resolvent.values(s), 0, -1)  # (2, 2, F)
+                kept = servo.on_grid.put(key, g_servo)
+            parts.append(kept)
+        g_row = np.array([at[id(servo)] for servo in self.servos], dtype=np.int64)
+        p, p_row = self._pilot_paths_grid(s)
+        return np.stack(parts, axis=2), g_row, p, p_row
 
-    def _pilot_paths_grid(self, s: np.ndarray) -> np.ndarray:
-        """``P`` of every vehicle at the grid ``s`` ``(V, F)``: each distinct pilot path
-        (pilot, delay approximant, k_stick) evaluated once."""
+    def _pilot_paths_grid(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``P`` of each distinct pilot path (pilot, delay approximant, k_stick) at the
+        grid ``s`` ``(D, F)``, each once, and the row of each vehicle's ``(V,)``."""
         rows = np.hstack([*self.pilot, *self.pade, self.k_stick_rad[:, None]])
         _, first, inverse = np.unique(rows, axis=0, return_index=True, return_inverse=True)
         paths = self._pilot_path(first, np.broadcast_to(s, (first.size, s.size)))
-        return paths[inverse.reshape(-1)]
+        return paths, inverse.reshape(-1).astype(np.int64)
 
     def parts_at(self, member: np.ndarray, omega: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G, P)`` of vehicle ``member[i]`` at ``omega[i]`` (rad/s): ``(2, 2, R)``,
@@ -173,13 +180,13 @@ class RateLoopStack:
         """``L`` of row i (vehicle ``member[i]`` at gain ``gains[i]``) at every grid
         frequency ``omega`` (rad/s), and the OLOP ratio ``ω |F / (1 + L)| scale[i]``:
         ``(R, F)`` each, by one compiled loop (``_kernels.closed_rate_loops``)."""
-        g, p = self.parts_grid(omega)
+        g, g_row, p, p_row = self.distinct_parts_grid(omega)
         omega = np.asarray(omega, float)
+        member = np.asarray(member, np.int64)
         big_l = np.empty((member.size, omega.size), dtype=complex)
         big_q = np.empty_like(big_l)
-        closed_rate_loops(np.ascontiguousarray(g), np.ascontiguousarray(p),
-                          np.asarray(member, np.int64), np.asarray(gains, float), big_l,
-                          big_q)  # fmt: skip
+        closed_rate_loops(np.ascontiguousarray(g), np.ascontiguousarray(p), g_row[member],
+                          p_row[member], np.asarray(gains, float), big_l, big_q)  # fmt: skip
         return big_l, omega * np.abs(big_q) * np.asarray(scale, float)[:, None]
 
     def loops_at(
@@ -225,6 +232,21 @@ def _rows_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
     shift = np.arange(fp.shape[0]) * span
     keyed = (xp - xp[0] + shift[:, None]).reshape(-1)
     return np.interp(x - xp[0] + shift, keyed, fp.reshape(-1))
+
+
+def _unwrapped_reads(
+    big_l: np.ndarray, on: np.ndarray, first: np.ndarray, top: int
+) -> np.ndarray:
+    """``unwrap_rows(np.angle(big_l[on, :top]))`` where ``_olop_rows`` reads it (its
+    first column and, about each onset's grid step ``first``, the columns the
+    interpolation between ``first - 1`` and ``first`` may read), to the last bit; zero
+    elsewhere (``_kernels.unwrapped_at``: the angles of the steps that can wrap only)."""
+    reads = np.stack([np.zeros_like(first), first - 1, first, first + 1], axis=1)
+    reads = np.where(reads < top, reads, -1).astype(np.int64)
+    reads.sort(axis=1)
+    raw = np.zeros((on.size, top))
+    unwrapped_at(big_l, np.asarray(on, np.int64), reads, raw)
+    return raw
 
 
 def _low_frequency_phase_rad(
@@ -314,7 +336,7 @@ def _olop_rows(
     gain_db = np.full(ks.size, np.nan)
     if on.size:
         top = int(first[on].max()) + 1  # the phase is read up to the last onset only
-        raw = unwrap_rows(np.angle(big_l[on, :top]))
+        raw = _unwrapped_reads(big_l, on, first[on], top)
         low = _low_frequency_phase_rad(stack, member[on], ks[on])
         raw += 2 * np.pi * np.round((low - raw[:, 0]) / (2 * np.pi))[:, None]
         guess = _rows_interp(np.log(w_on[on]), np.log(grid[:top]), raw)
