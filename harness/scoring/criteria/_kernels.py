@@ -141,3 +141,60 @@ def _divide(a, b):  # pragma: no cover - compiled
     im = ((ai * rat if swap else ai) - (ar if swap else ar * rat)) * scl
     zero = big == 0.0
     return complex(ar / abs(br) if zero else re, ai / abs(bi) if zero else im)
+
+
+@njit(cache=True, error_model="numpy")
+def level_brackets(values, owner, targets, count_only, at, bracket):  # pragma: no cover
+    """Where row ``owner[k]`` of ``values`` meets ``targets[k]``, for every k, in
+    ``np.nonzero``'s order (k, then the grid index j): ``at`` ``(2, A)`` the points equal
+    to it, ``bracket`` ``(2, B)`` the steps ``(j, j + 1)`` from strictly above to strictly
+    below it or back (NaN neither). ``count_only``: only count; returns ``(A, B)``."""
+    n_at, n_br = 0, 0
+    size = values.shape[1]
+    for k in range(owner.size):
+        row, t = owner[k], targets[k]
+        for j in range(size):
+            v = values[row, j]
+            if v == t:
+                if not count_only:
+                    at[0, n_at], at[1, n_at] = k, j
+                n_at += 1
+            if j + 1 < size:
+                w = values[row, j + 1]
+                if (v > t and w < t) or (v < t and w > t):
+                    if not count_only:
+                        bracket[0, n_br], bracket[1, n_br] = k, j
+                    n_br += 1
+    return n_at, n_br
+
+
+@njit(cache=True, error_model="numpy")
+def period_brackets(phase, base, period, count_only, at, bracket, target):  # pragma: no cover
+    """``LoopRows.phase_crossings_every``'s scan of every row of ``phase`` (deg), in
+    ``np.nonzero``'s order: ``at`` ``(2, A)`` the points on a level ``base + n period``
+    (row, j), ``bracket`` ``(2, B)`` the steps between two levels whose ends lie strictly
+    on either side of the higher one, ``target`` ``(3, B)`` that level and the ends'
+    differences from it. ``count_only``: only count; returns ``(A, B)``."""
+    n_at, n_br = 0, 0
+    rows, size = phase.shape
+    for r in range(rows):
+        u_next = (phase[r, 0] - base) / period
+        level_next = np.floor(u_next)
+        for j in range(size):
+            u, level = u_next, level_next
+            if u == level:
+                if not count_only:
+                    at[0, n_at], at[1, n_at] = r, j
+                n_at += 1
+            if j + 1 < size:
+                u_next = (phase[r, j + 1] - base) / period
+                level_next = np.floor(u_next)
+                if level != level_next:
+                    top = base + period * (level if level > level_next else level_next)
+                    v_lo, v_hi = phase[r, j] - top, phase[r, j + 1] - top
+                    if v_lo * v_hi < 0:
+                        if not count_only:
+                            bracket[0, n_br], bracket[1, n_br] = r, j
+                            target[0, n_br], target[1, n_br], target[2, n_br] = top, v_lo, v_hi
+                        n_br += 1
+    return n_at, n_br

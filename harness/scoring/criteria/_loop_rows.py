@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from harness.scoring.criteria._kernels import level_brackets, period_brackets
 from harness.scoring.criteria._resolvent import ResolventStack
 from harness.scoring.criteria._response import refine_rows, unwrap_rows
 from harness.scoring.criteria._system import Rational
@@ -234,21 +235,15 @@ class LoopRows:
         """``Response.phase_crossings_every(base, period, with_targets=True)`` of every
         row: ``(freqs, targets)`` each, ascending."""
         phase = np.rad2deg(self.phase_rad)
-        u = (phase - base_deg) / period_deg
-        level = np.floor(u)
-        r0, j0 = np.nonzero(u == level)
-        r, i = np.nonzero(level[:, :-1] != level[:, 1:])
-        target = base_deg + period_deg * np.maximum(level[r, i], level[r, i + 1])
-        v_lo, v_hi = phase[r, i] - target, phase[r, i + 1] - target
-        keep = v_lo * v_hi < 0
-        r, i, target, v_lo, v_hi = r[keep], i[keep], target[keep], v_lo[keep], v_hi[keep]
+        (r0, j0), (r, i), (target, v_lo, v_hi) = _period_brackets(phase, base_deg, period_deg)
         roots = np.empty(0)
         if r.size:
             roots = refine_rows(lambda w, at: self.phase_deg_within(r[at], w) - target[at],
                                 self.omega[i], self.omega[i + 1], v_lo, v_hi)  # fmt: skip
         rows = np.concatenate([r0, r])
         freqs = np.concatenate([self.omega[j0], roots])
-        targets = np.concatenate([base_deg + period_deg * level[r0, j0], target])
+        on_level = base_deg + period_deg * np.floor((phase[r0, j0] - base_deg) / period_deg)
+        targets = np.concatenate([on_level, target])
         return _per_row(len(self.index), rows, freqs, targets)
 
     def gain_crossings(
@@ -256,21 +251,8 @@ class LoopRows:
     ) -> list[list[float]]:
         """``Response.gain_crossings(target_db[k])`` of row ``member[k]`` for every k
         (rad/s, ascending)."""
-        owner, tgt = np.asarray(member, dtype=int), np.asarray(target_db, float)
-        rows = self.mag_db.shape[0]
-        per = owner.size // max(rows, 1)
-        if per * rows == owner.size and np.array_equal(owner, np.arange(owner.size) // per):
-            # each row's targets in a row: compare its gains with them, no gather
-            mag = self.mag_db[:, None, :]
-            at = tgt.reshape(rows, per, 1)
-            above = (mag > at).reshape(owner.size, -1)
-            below = (mag < at).reshape(owner.size, -1)
-            k0, j0 = np.nonzero((mag == at).reshape(owner.size, -1))
-        else:
-            above = self.mag_db[owner] > tgt[:, None]
-            below = self.mag_db[owner] < tgt[:, None]
-            k0, j0 = np.nonzero(self.mag_db[owner] == tgt[:, None])
-        k, i = np.nonzero((above[:, :-1] & below[:, 1:]) | (below[:, :-1] & above[:, 1:]))
+        owner, tgt = np.asarray(member, dtype=np.int64), np.asarray(target_db, float)
+        (k0, j0), (k, i) = _level_brackets(self.mag_db, owner, tgt)
         roots = np.empty(0)
         if k.size:
             own, tk = owner[k], tgt[k]
@@ -283,6 +265,32 @@ class LoopRows:
         found = np.concatenate([k0, k])
         freqs = np.concatenate([self.omega[j0], roots])
         return [w for w, _ in _per_row(owner.size, found, freqs, freqs)]
+
+
+def _level_brackets(
+    values: np.ndarray, owner: np.ndarray, targets: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(k0, j0)``, ``(k, i)``: as ``np.nonzero`` of ``values[owner] == targets[:, None]``
+    and of the steps from above to below ``targets`` or back (``_kernels.level_brackets``,
+    one pass over the rows instead of their comparisons as arrays)."""
+    empty = np.empty((2, 0), dtype=np.int64)
+    n_at, n_br = level_brackets(values, owner, targets, True, empty, empty)
+    at, bracket = np.empty((2, n_at), dtype=np.int64), np.empty((2, n_br), dtype=np.int64)
+    level_brackets(values, owner, targets, False, at, bracket)
+    return at, bracket
+
+
+def _period_brackets(
+    phase: np.ndarray, base_deg: float, period_deg: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_kernels.period_brackets`` of ``phase`` (deg): its points on a level, its
+    brackets ``(rows, steps)`` and ``(levels, v_lo, v_hi)``."""
+    empty, none = np.empty((2, 0), dtype=np.int64), np.empty((3, 0))
+    n_at, n_br = period_brackets(phase, base_deg, period_deg, True, empty, empty, none)
+    at, bracket = np.empty((2, n_at), dtype=np.int64), np.empty((2, n_br), dtype=np.int64)
+    target = np.empty((3, n_br))
+    period_brackets(phase, base_deg, period_deg, False, at, bracket, target)
+    return at, bracket, target
 
 
 def _per_row(

@@ -234,9 +234,7 @@ def _rows_interp(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
     return np.interp(x - xp[0] + shift, keyed, fp.reshape(-1))
 
 
-def _unwrapped_reads(
-    big_l: np.ndarray, on: np.ndarray, first: np.ndarray, top: int
-) -> np.ndarray:
+def _unwrapped_reads(big_l: np.ndarray, on: np.ndarray, first: np.ndarray, top: int) -> np.ndarray:
     """``unwrap_rows(np.angle(big_l[on, :top]))`` where ``_olop_rows`` reads it (its
     first column and, about each onset's grid step ``first``, the columns the
     interpolation between ``first - 1`` and ``first`` may read), to the last bit; zero
