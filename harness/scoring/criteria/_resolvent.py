@@ -16,7 +16,7 @@ from scipy.linalg import schur
 
 from harness.scoring.criteria._kernels import back_substitute
 
-_DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
+DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
 
 class Resolvent:
@@ -52,13 +52,24 @@ class Resolvent:
         s = np.asarray(s, dtype=complex).reshape(-1)
         if self.n == 0:
             return np.broadcast_to(self.d.astype(complex), (s.size, *self.d.shape)).copy()
-        if s.size < _DENSE_BELOW:
+        if s.size < DENSE_BELOW:
             m = s[:, None, None] * np.eye(self.n) - self.a
             x = np.linalg.solve(m, np.broadcast_to(self.b, (s.size, *self.b.shape)))
             return self.c @ x + self.d
         x = triangular_solve(self.t, self.ub, s).reshape(self.n, -1)
         y = (self.cu @ x).reshape(self.c.shape[0], self.b.shape[1], s.size)
         return np.moveaxis(y, 2, 0) + self.d  # (p, m, F) -> (F, p, m)
+
+
+def dense_values(resolvents: list[Resolvent], s: np.ndarray) -> np.ndarray:
+    """``resolvents[i].values(s[i])`` of SISO resolvents of one state dimension n >= 1,
+    every pair by one batched dense solve (``(len(s),)`` complex): what ``values`` computes
+    below ``DENSE_BELOW`` frequencies (each matrix its own LAPACK solve), to the bit."""
+    a = np.stack([r.a for r in resolvents])
+    b, c = np.stack([r.b for r in resolvents]), np.stack([r.c for r in resolvents])
+    d = np.stack([r.d for r in resolvents])
+    m = np.asarray(s, complex)[:, None, None] * np.eye(a.shape[1]) - a
+    return (c @ np.linalg.solve(m, b) + d)[:, 0, 0]
 
 
 def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarray:

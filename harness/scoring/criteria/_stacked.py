@@ -40,8 +40,10 @@ class ResponseStack:
             if n is not None
         }
         self._position = np.zeros(len(responses), dtype=int)
-        for group in self._groups.values():
+        self._group_of = np.zeros(len(responses), dtype=int)  # each response's group
+        for g, group in enumerate(self._groups.values()):
             self._position[group] = np.arange(len(group))
+            self._group_of[group] = g
 
     def log10_abs_angle(
         self, member: np.ndarray, omega: np.ndarray
@@ -49,8 +51,9 @@ class ResponseStack:
         """``(log10 |G_member[i](jω_i)|, angle in rad)`` for every pair i."""
         log_abs = np.empty(member.size)
         angle = np.empty(member.size)
-        for n, group in self._groups.items():
-            rows = np.flatnonzero(np.isin(member, group))
+        group_of = self._group_of[member]
+        for g, n in enumerate(self._groups):
+            rows = np.flatnonzero(group_of == g)
             if not rows.size:
                 continue
             s = 1j * omega[rows]

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from harness.core.memo import Memo
+from harness.scoring.criteria._resolvent import DENSE_BELOW, dense_values
 from harness.scoring.criteria._response import refine
 from harness.scoring.criteria._system import Rational
 from harness.scoring.criteria.aircraft_columns import (
@@ -251,6 +252,13 @@ def _values_by_system(systems: Sequence[Rational], omegas: Sequence[float]) -> l
     rows: dict[int, list[int]] = {}
     for i, system in enumerate(systems):
         rows.setdefault(id(system), []).append(i)
+    dims = {0 if s.ss is None or s.factors else s.ss[0].shape[0] for s in systems}
+    if len(dims) == 1 and 0 not in dims and max(len(m) for m in rows.values()) < DENSE_BELOW:
+        # what each system's own call computes (a dense solve each), all in one call
+        h = dense_values([s.resolvent for s in systems], 1j * np.asarray(omegas, float))
+        with np.errstate(divide="ignore"):
+            log_abs, angle = np.log10(np.abs(h)), np.angle(h)
+        return [complex(g) for g in 10.0**log_abs * np.exp(1j * angle)]
     out: list[complex] = [0j] * len(systems)
     for members in rows.values():
         w = np.array([omegas[i] for i in members])
