@@ -72,6 +72,8 @@ def frequency_grid(
             half = max(width, 1e-9 * w0)
             local = w0 + half * np.linspace(-10.0, 10.0, 81)
             grid.append(local[(local > lo_rad_s) & (local < hi_rad_s)])
+    if len(grid) == 1 and np.all(grid[0][1:] > grid[0][:-1]):
+        return grid[0]  # np.unique's values already (read-only: shared by log_grid)
     return np.unique(np.concatenate(grid))
 
 

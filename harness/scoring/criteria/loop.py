@@ -125,7 +125,36 @@ def _small_gain_stable(
     at_origin = np.abs(poles) <= 1e-8 * scale
     if np.any(poles[~at_origin].real > 1e-9 * scale):
         return False
-    n = origin_order
+    return _origin_stable(origin_order, low_frequency_gain, low_phase_deg)
+
+
+def small_gain_stable_many(
+    structures: Sequence[tuple[np.ndarray, int, float]], low_phases_deg: Sequence[float]
+) -> list[bool]:
+    """``_small_gain_stable`` of many loops (``(poles, origin order, low-frequency
+    gain)`` and low-frequency phase each): the poles' tests of all at once, on their
+    poles zero-padded to one length (a zero pole is at the origin, so the tests skip it
+    and it leaves the scale ``max(1, max |p|)`` unchanged)."""
+    width = max((len(poles) for poles, _, _ in structures), default=0)
+    padded = np.zeros((len(structures), width), dtype=complex)
+    for v, (poles, _, _) in enumerate(structures):
+        padded[v, : len(poles)] = poles
+    if not np.all(np.isfinite(padded)):  # not met by eigenvalues of finite matrices
+        return [
+            _small_gain_stable(*st, low) for st, low in zip(structures, low_phases_deg, strict=True)
+        ]
+    mag = np.abs(padded)
+    scale = np.maximum(1.0, mag.max(axis=1, initial=0.0))
+    at_origin = mag <= 1e-8 * scale[:, None]
+    rhp = np.any((padded.real > 1e-9 * scale[:, None]) & ~at_origin, axis=1).tolist()
+    return [
+        not right and _origin_stable(order, gain, low)
+        for right, (_, order, gain), low in zip(rhp, structures, low_phases_deg, strict=True)
+    ]
+
+
+def _origin_stable(n: int, low_frequency_gain: float, low_phase_deg: float) -> bool:
+    """``_small_gain_stable``'s test of the roots that start at the origin."""
     if n <= 0:
         return True
     if n == 1:
@@ -210,16 +239,19 @@ def critical_gain(
     cross: Sequence[float],
     targets: Sequence[float],
     k_at: Sequence[float],
+    stable: bool | None = None,
 ) -> tuple[float, float, float, bool]:
     """``(first -180° crossing, k_crit, ω_crit, small-gain stable)`` of a loop from its
     phase crossings ``cross`` at ``targets`` = -180° - n 360° (rad/s) and the gains
     ``k_at`` = 1/|L1| there. ``structure``: L1's poles, origin order and low-frequency
-    gain; ``low_phase_deg``: its phase at the grid's first frequency."""
+    gain; ``low_phase_deg``: its phase at the grid's first frequency; ``stable``: its
+    ``_small_gain_stable`` if the caller has it."""
     nan = float("nan")
     poles, order, low_gain = structure
     # the first -180 deg crossing (not -540 ...) is among them: not searched again
     first = [w for w, t in zip(cross, targets, strict=True) if t == -180.0]
-    stable = _small_gain_stable(poles, order, low_gain, low_phase_deg)
+    if stable is None:
+        stable = _small_gain_stable(poles, order, low_gain, low_phase_deg)
     cross, k_at = list(cross), list(k_at)
     if order == 0 and low_gain < 0:
         # the Nyquist curve starts on the negative real axis: neutral at ω = 0

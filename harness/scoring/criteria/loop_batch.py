@@ -28,6 +28,7 @@ from harness.scoring.criteria.loop import (
     critical_gain,
     loop_result,
     open_loop,
+    small_gain_stable_many,
     wrap_phase_margin,
 )
 
@@ -144,11 +145,13 @@ def _analyse(
     w_at = np.array([w for cross, _ in phases for w in cross], dtype=float)
     k_flat = (1.0 / np.abs(rows.values(owner, w_at))).tolist() if owner.size else []
     low_phase = np.rad2deg(rows.phase_rad[:, 0]).tolist()
+    stable = small_gain_stable_many(structures, low_phase)
     criticals, at = [], 0
     for v, (cross, targets) in enumerate(phases):
         k_at = k_flat[at : at + len(cross)]
         at += len(cross)
-        criticals.append(critical_gain(structures[v], low_phase[v], cross, targets, k_at))
+        criticals.append(critical_gain(structures[v], low_phase[v], cross, targets, k_at,
+                                       stable[v]))  # fmt: skip
     member = [v for v, row in enumerate(ks) for _ in row]
     flat_k = [k for row in ks for k in row]
     gcs = rows.gain_crossings(member, [-20.0 * np.log10(k) for k in flat_k])

@@ -342,11 +342,17 @@ def _olop_rows(
         phase = np.angle(l_on)
         phase_deg[on] = np.rad2deg(phase + 2 * np.pi * np.round((guess - phase) / (2 * np.pi)))
         gain_db[on] = 20 * np.log10(np.abs(l_on))
+    # ``verdict`` of every row on the chart at once (np.interp's value is per element)
+    charted = onset & (pts[0, 0] <= phase_deg) & (phase_deg <= pts[-1, 0])
+    bound = np.full(ks.size, np.nan)
+    bound[charted] = np.interp(phase_deg[charted], pts[:, 0], pts[:, 1])
     out = []
-    for row in range(ks.size):
-        if not onset[row]:
+    columns = (onset, w_on, phase_deg, gain_db, bound, charted)
+    for found, w, ph, g, b, judged in zip(*(c.tolist() for c in columns), strict=True):
+        if not found:
             out.append(no_onset(*OLOP_RANGE_RAD_S))
-            continue
-        ph, g = float(phase_deg[row]), float(gain_db[row])
-        out.append(OlopResult(float(w_on[row]), ph, g, *verdict(ph, g, pts)))
+        elif judged:
+            out.append(OlopResult(w, ph, g, b, float(g > b), ""))
+        else:
+            out.append(OlopResult(w, ph, g, *verdict(ph, g, pts)))
     return out
