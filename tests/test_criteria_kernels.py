@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 from harness.core.jit import njit
-from harness.scoring.criteria._kernels import _divide, closed_rate_loops
+from harness.scoring.criteria._kernels import (
+    _divide,
+    closed_rate_loops,
+    level_brackets,
+    period_brackets,
+    unwrapped_at,
+)
 from harness.scoring.criteria._resolvent import triangular_solve
+from harness.scoring.criteria._response import unwrap_rows
 from harness.scoring.criteria.rate_loop import _closed
 
 
@@ -40,10 +49,11 @@ def test_closed_rate_loops_equal_the_closed_form_and_its_ratio() -> None:
     g = rng.normal(size=(2, 2, v, f)) + 1j * rng.normal(size=(2, 2, v, f))
     p = rng.normal(size=(v, f)) + 1j * rng.normal(size=(v, f))
     member = np.array([0, 0, 2, 1, 2], dtype=np.int64)
+    path = np.array([1, 0, 2, 2, 0], dtype=np.int64)  # a pilot path of its own per row
     gains = rng.uniform(0.1, 3.0, member.size)
     big_l, big_q = np.empty((2, member.size, f), dtype=complex)
-    closed_rate_loops(g, p, member, gains, big_l, big_q)
-    want_l, want_f = _closed(g[:, :, member], p[member], gains[:, None])
+    closed_rate_loops(g, p, member, path, gains, big_l, big_q)
+    want_l, want_f = _closed(g[:, :, member], p[path], gains[:, None])
     np.testing.assert_allclose(big_l, want_l, rtol=1e-12)
     np.testing.assert_allclose(big_q, want_f / (1.0 + want_l), rtol=1e-12)
 
@@ -65,3 +75,88 @@ def test_kernel_division_is_numpys_to_the_bit_zeros_and_infinities_included() ->
     with np.errstate(all="ignore"):
         want = a / b
     np.testing.assert_array_equal(out, want)
+
+
+def _awkward_values(rows: int, size: int) -> np.ndarray:
+    """Responses turning many times, with noise, and with the values ``atan2`` reads at its
+    edges: signed zeros on both axes, NaN, infinities, a run along the negative real
+    axis with one ``-0.0`` imaginary part, subnormal tails."""
+    rng = np.random.default_rng(3)
+    w = np.linspace(0.0, 60.0, size)
+    turn = np.exp(-1j * w * rng.uniform(0.2, 2.0, (rows, 1)))
+    noise = 0.3 * (rng.normal(size=(rows, size)) + 1j * rng.normal(size=(rows, size)))
+    z = rng.uniform(0.1, 3.0, (rows, 1)) * turn + noise
+    z[0, 5:9] = [complex(-1, 0.0), complex(-1, -0.0), complex(1, 0.0), complex(-1, 1e-300)]
+    z[1, 10], z[2, 0] = np.nan, 0.0
+    z[3, 3:5] = [complex(-0.0, 0.0), complex(0.0, -0.0)]
+    z[4, 20:30] = complex(-2.0, 0.0)
+    z[4, 25] = complex(-2.0, -0.0)
+    z[5, 50:52] = [np.inf, complex(-np.inf, np.inf)]
+    z[6, 1:] = z[6, :-1] * 1e-310
+    return z
+
+
+def test_unwrapped_reads_are_unwrap_of_the_angles_to_the_bit() -> None:
+    """Every column read, and a few read (the others left as they were), from rows in a
+    shuffled order: ``unwrap_rows(np.angle(...))`` bit for bit, signed zeros included."""
+    values = _awkward_values(40, 500)
+    rows = np.random.default_rng(1).permutation(40).astype(np.int64)
+    want = unwrap_rows(np.angle(values[rows]))
+    out = np.full(want.shape, 7.0)
+    unwrapped_at(values, rows, np.tile(np.arange(500, dtype=np.int64), (40, 1)), out)
+    assert np.array_equal(out, want, equal_nan=True)
+    assert np.array_equal(np.signbit(out), np.signbit(want))
+    reads = np.tile(np.array([-1, -1, 0, 0, 3, 3, 499], dtype=np.int64), (40, 1))
+    out = np.full(want.shape, 7.0)
+    unwrapped_at(values, rows, reads, out)
+    read = np.zeros(want.shape, dtype=bool)
+    read[:, [0, 3, 499]] = True
+    assert np.array_equal(out[read], want[read], equal_nan=True)
+    assert np.all(out[~read] == 7.0)
+
+
+def _run(kernel: Any, *args: Any) -> tuple[np.ndarray, ...]:
+    """A bracket kernel's counting pass, then its filling pass: its outputs."""
+    empty = np.empty((2, 0), dtype=np.int64)
+    extra = (np.empty((3, 0)),) if kernel is period_brackets else ()
+    n_at, n_br = kernel(*args, True, empty, empty, *extra)
+    at, bracket = np.empty((2, n_at), dtype=np.int64), np.empty((2, n_br), dtype=np.int64)
+    extra = (np.empty((3, n_br)),) if kernel is period_brackets else ()
+    kernel(*args, False, at, bracket, *extra)
+    return (at, bracket, *extra)
+
+
+def test_level_brackets_are_the_array_comparisons() -> None:
+    """Points on a level and steps across it (not touching it), NaNs neither, as
+    ``np.nonzero`` of the comparisons orders them."""
+    rng = np.random.default_rng(5)
+    values = np.round(rng.normal(size=(6, 300)), 1)
+    values[2, 40:45] = np.nan
+    owner = np.array([0, 3, 3, 5, 2, 1, 0], dtype=np.int64)
+    targets = np.array([0.0, 0.5, -0.3, 1.0, 0.1, np.nan, 0.2])
+    at, bracket = _run(level_brackets, values, owner, targets)
+    mine, t = values[owner], targets[:, None]
+    above, below = mine > t, mine < t
+    want = np.nonzero((above[:, :-1] & below[:, 1:]) | (below[:, :-1] & above[:, 1:]))
+    assert at.shape[1] > 0 and bracket.shape[1] > 0
+    assert np.array_equal(at, np.nonzero(mine == t))
+    assert np.array_equal(bracket, want)
+
+
+def test_period_brackets_are_the_array_scan() -> None:
+    """Falling phases crossing -180 - n 360 deg, some landing on a level exactly, one
+    NaN: the levels, brackets and end differences of the array scan, bit for bit."""
+    rng = np.random.default_rng(9)
+    phase = np.cumsum(-np.abs(rng.normal(scale=20.0, size=(5, 400))), axis=1)
+    phase[1, 100], phase[3, 30] = -180.0, -540.0
+    phase[2, 50] = np.nan
+    at, bracket, target = _run(period_brackets, phase, -180.0, 360.0)
+    u = (phase + 180.0) / 360.0
+    level = np.floor(u)
+    r, i = np.nonzero(level[:, :-1] != level[:, 1:])
+    top = -180.0 + 360.0 * np.maximum(level[r, i], level[r, i + 1])
+    v_lo, v_hi = phase[r, i] - top, phase[r, i + 1] - top
+    keep = v_lo * v_hi < 0
+    assert np.array_equal(at, np.nonzero(u == level)) and at.shape[1] == 2
+    assert np.array_equal(bracket, np.stack([r[keep], i[keep]]))
+    assert np.array_equal(target, np.stack([top[keep], v_lo[keep], v_hi[keep]]))

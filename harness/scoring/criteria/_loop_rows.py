@@ -117,19 +117,21 @@ class _PolynomialRows:
             self.log_scale[row] = np.log10(scale)
 
     def log_abs_angle(self, member: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``_log_poly(p_member[i], s[i])`` for every pair i."""
+        """``_log_poly(p_member[i], s[i])`` for every pair i: each pair's branch only
+        (``|s| <= 1``: Horner at s; above: the reversed coefficients at 1/s), its
+        operations those of ``_log_poly``'s on its element."""
         big = np.abs(s) > 1.0
-        n = self.order[member]
+        log_abs, angle = np.empty(s.size), np.empty(s.size)
+        small, large = np.flatnonzero(~big), np.flatnonzero(big)
         with np.errstate(divide="ignore"):
-            inv = np.where(big, 1.0 / np.where(big, s, 1.0), 0.0)
-            v_small = _horner(self.q[member], np.where(big, 0.0, s))
-            v_big = _horner(self.reversed[member], inv)
-            log_abs = np.where(
-                big,
-                n * np.log10(np.abs(np.where(big, s, 1.0))) + np.log10(np.abs(v_big)),
-                np.log10(np.abs(v_small)),
-            )
-        angle = np.where(big, n * np.angle(s) + np.angle(v_big), np.angle(v_small))
+            if small.size:
+                v_small = _horner(self.q[member[small]], s[small])
+                log_abs[small], angle[small] = np.log10(np.abs(v_small)), np.angle(v_small)
+            if large.size:
+                s_big, n = s[large], self.order[member[large]]
+                v_big = _horner(self.reversed[member[large]], 1.0 / s_big)
+                log_abs[large] = n * np.log10(np.abs(s_big)) + np.log10(np.abs(v_big))
+                angle[large] = n * np.angle(s_big) + np.angle(v_big)
         return log_abs + self.log_scale[member], angle
 
 
@@ -175,7 +177,8 @@ class LoopRows:
         self.parts = PartValues(systems)
         self.omega = omega
         self.delay_s = np.asarray(delays_s, float)
-        grid = [system.log10_abs_angle(1j * omega) for system in systems]
+        s = 1j * omega
+        grid = [system.log10_abs_angle(s) for system in systems]
         log_abs_k, angle_k = np.array([g[0] for g in grid]), np.array([g[1] for g in grid])
         first, second = self.index[:, 0], self.index[:, 1]
         if np.all(second >= 0):
