@@ -198,3 +198,39 @@ def period_brackets(phase, base, period, count_only, at, bracket, target):  # pr
                             target[0, n_br], target[1, n_br], target[2, n_br] = top, v_lo, v_hi
                         n_br += 1
     return n_at, n_br
+
+
+@njit(cache=True, error_model="numpy")
+def illinois_points(a, b, fa, fb, xtol, rtol, open_, c):  # pragma: no cover - compiled
+    """``refine_rows``' step before its evaluations: ``open_`` the brackets not yet within
+    tolerance, ``c`` each bracket's regula falsi point (the midpoint where that point is
+    not strictly inside, closed brackets' included), numpy's operations in numpy's order;
+    returns the number open."""
+    n_open = 0
+    for k in range(a.size):
+        ak, bk = a[k], b[k]
+        is_open = abs(bk - ak) > 2 * (xtol + rtol * abs(bk))
+        open_[k] = is_open
+        n_open += is_open
+        ck = bk - fb[k] * (bk - ak) / (fb[k] - fa[k]) if is_open else bk
+        nan = ak != ak or bk != bk  # np.minimum / np.maximum propagate NaN
+        lo = np.nan if nan else (ak if ak < bk else bk)
+        hi = np.nan if nan else (ak if ak > bk else bk)
+        inside = np.isfinite(ck) and ck > lo and ck < hi
+        c[k] = ck if inside else 0.5 * (ak + bk)
+    return n_open
+
+
+@njit(cache=True, error_model="numpy")
+def illinois_update(a, b, fa, fb, c, fc, open_):  # pragma: no cover - compiled
+    """``refine_rows``' update after its evaluations ``fc`` at ``c`` (``fb`` for closed
+    brackets), in place: the Illinois step, numpy's selections element by element."""
+    for k in range(a.size):
+        flip = fc[k] * fb[k] < 0  # the root lies between b and c: a takes b's place
+        a_k = b[k] if flip else a[k]
+        fa_k = fb[k] if flip else 0.5 * fa[k]
+        if open_[k]:
+            b[k], fb[k] = c[k], fc[k]
+        if fc[k] == 0:
+            a_k, fa_k = c[k], fc[k]
+        a[k], fa[k] = a_k, fa_k

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from harness.core.memo import Memo, frozen_array
+from harness.scoring.criteria._kernels import illinois_points, illinois_update
 from harness.scoring.criteria._system import Rational, check_delay
 
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
@@ -250,29 +251,24 @@ def refine_rows(
     each step evaluates the brackets still open only (about half of them, summed over
     the steps), unless ``every`` (then ``rows`` is all of them, for an ``f`` of every
     bracket at once). Each bracket's value must not depend on the others'."""
-    a, b = np.array(lo, float), np.array(hi, float)
-    fa, fb = np.array(f_lo, float), np.array(f_hi, float)
+    shape = np.shape(lo)
+    a, b = np.array(lo, float).reshape(-1), np.array(hi, float).reshape(-1)
+    fa, fb = np.array(f_lo, float).reshape(-1), np.array(f_hi, float).reshape(-1)
     every_row = np.arange(a.size)
+    open_, c = np.empty(a.size, dtype=bool), np.empty(a.size)
     for _ in range(max_iter):
-        open_ = np.abs(b - a) > 2 * (xtol + rtol * np.abs(b))
-        if not open_.any():
+        # the step's arithmetic as one compiled pass each (``_kernels``): numpy's
+        # elementwise operations, in its order, so the same iterates to the bit
+        if not illinois_points(a, b, fa, fb, float(xtol), float(rtol), open_, c):
             break
-        with np.errstate(divide="ignore", invalid="ignore"):  # closed brackets: unused
-            c = np.where(open_, b - fb * (b - a) / (fb - fa), b)
-        c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)),
-                     c, 0.5 * (a + b))  # fmt: skip
         if every:
             fc = np.where(open_, f(c, every_row), fb)
         else:
             rows = np.flatnonzero(open_)
             fc = fb.copy()
             fc[rows] = f(c[rows], rows)
-        flip = fc * fb < 0  # the root lies between b and c: a takes b's place
-        a, fa = np.where(flip, b, a), np.where(flip, fb, 0.5 * fa)
-        b, fb = np.where(open_, c, b), np.where(open_, fc, fb)
-        done = fc == 0
-        a, fa = np.where(done, c, a), np.where(done, fc, fa)
-    return b
+        illinois_update(a, b, fa, fb, c, np.asarray(fc, float), open_)
+    return b.reshape(shape)
 
 
 def unwrap_rows(phase: np.ndarray) -> np.ndarray:
