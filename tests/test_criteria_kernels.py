@@ -16,7 +16,6 @@ from harness.scoring.criteria._kernels import (
     unwrapped_at,
 )
 from harness.scoring.criteria._resolvent import triangular_solve
-from harness.scoring.criteria._response import unwrap_rows
 from harness.scoring.criteria.rate_loop import _closed
 
 
@@ -98,10 +97,10 @@ def _awkward_values(rows: int, size: int) -> np.ndarray:
 
 def test_unwrapped_reads_are_unwrap_of_the_angles_to_the_bit() -> None:
     """Every column read, and a few read (the others left as they were), from rows in a
-    shuffled order: ``unwrap_rows(np.angle(...))`` bit for bit, signed zeros included."""
+    shuffled order: ``np.unwrap(np.angle(...), axis=1)`` bit for bit, signed zeros included."""
     values = _awkward_values(40, 500)
     rows = np.random.default_rng(1).permutation(40).astype(np.int64)
-    want = unwrap_rows(np.angle(values[rows]))
+    want = np.unwrap(np.angle(values[rows]), axis=1)
     out = np.full(want.shape, 7.0)
     unwrapped_at(values, rows, np.tile(np.arange(500, dtype=np.int64), (40, 1)), out)
     assert np.array_equal(out, want, equal_nan=True)

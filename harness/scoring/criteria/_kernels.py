@@ -234,3 +234,23 @@ def illinois_update(a, b, fa, fb, c, fc, open_):  # pragma: no cover - compiled
         if fc[k] == 0:
             a_k, fa_k = c[k], fc[k]
         a[k], fa[k] = a_k, fa_k
+
+
+@njit(cache=True, error_model="numpy")
+def unwrap_into(phase, out):  # pragma: no cover - compiled
+    """``out = np.unwrap(phase, axis=1)`` (rad, 2-D), to the last bit: a step's correction
+    where ``|step| >= π`` (numpy's ``mod``, its tie rule), the corrections summed along
+    the row in order (``np.cumsum``'s), each added to its element."""
+    pi, two_pi = np.pi, 2.0 * np.pi
+    for r in range(phase.shape[0]):
+        total = 0.0
+        if phase.shape[1]:
+            out[r, 0] = phase[r, 0]
+        for j in range(1, phase.shape[1]):
+            d = phase[r, j] - phase[r, j - 1]
+            if not (abs(d) < pi):
+                mod = _remainder(d + pi, two_pi) + -pi
+                if mod == -pi and d > 0:
+                    mod = pi
+                total = total + (mod - d)
+            out[r, j] = phase[r, j] + total

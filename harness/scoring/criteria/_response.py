@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from harness.core.memo import Memo, frozen_array
-from harness.scoring.criteria._kernels import illinois_points, illinois_update
+from harness.scoring.criteria._kernels import illinois_points, illinois_update, unwrap_into
 from harness.scoring.criteria._system import Rational, check_delay
 
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
@@ -272,16 +272,10 @@ def refine_rows(
 
 
 def unwrap_rows(phase: np.ndarray) -> np.ndarray:
-    """``np.unwrap(phase, axis=1)`` (rad), to the last bit: numpy's correction computed
-    only at the steps it keeps (``|step| >= π``, few), then summed along each row as
-    numpy's ``cumsum`` of the corrections does."""
-    step = np.diff(phase, axis=1)
-    r, j = np.nonzero(~(np.abs(step) < np.pi))
-    d = step[r, j]
-    mod = np.mod(d + np.pi, 2 * np.pi) + -np.pi
-    mod[(mod == -np.pi) & (d > 0)] = np.pi
-    correction = np.zeros_like(step)
-    correction[r, j] = mod - d
-    out = phase.copy()
-    out[:, 1:] = phase[:, 1:] + np.cumsum(correction, axis=1)
+    """``np.unwrap(phase, axis=1)`` (rad, 2-D), to the last bit, in one compiled pass
+    (``_kernels.unwrap_into``: numpy's correction at the steps it keeps, ``|step| >= π``,
+    summed along each row as numpy's ``cumsum`` of the corrections does)."""
+    phase = np.ascontiguousarray(phase, dtype=float)
+    out = np.empty_like(phase)
+    unwrap_into(phase, out)
     return out
