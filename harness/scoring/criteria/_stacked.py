@@ -89,6 +89,17 @@ class ResponseStack:
         return self.phase_deg(member, omega, guess)
 
     @cached_property
+    def flat(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(ω, phase deg, gain dB, starts)``: every response's grid (rad/s), continuous
+        phase and gain on it, concatenated in member order; member v's are
+        ``[starts[v], starts[v + 1])``."""
+        sizes = [r.omega.size for r in self.responses]
+        starts = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        omega = np.concatenate([r.omega for r in self.responses])
+        phase = np.rad2deg(np.concatenate([r.phase_rad for r in self.responses]))
+        return omega, phase, np.concatenate([r.mag_db for r in self.responses]), starts
+
+    @cached_property
     def _grids(self) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Every response's ``log ω`` grid shifted to a span of its own, concatenated in
         member order, with its unwrapped rational phase: one ``np.interp`` then serves
@@ -141,8 +152,9 @@ def _refine_phase(
     v_hi: np.ndarray,
 ) -> np.ndarray:
     """Roots of ``phase - target`` in grid step ``i`` of each member's grid (rad/s)."""
-    lo = np.array([stack.responses[v].omega[j] for v, j in zip(member, i, strict=True)])
-    hi = np.array([stack.responses[v].omega[j + 1] for v, j in zip(member, i, strict=True)])
+    omega, _, _, starts = stack.flat
+    at = starts[member] + i
+    lo, hi = omega[at], omega[at + 1]
     return refine_rows(lambda w, at: stack.phase_deg_within(member[at], w) - target[at],
                        lo, hi, v_lo, v_hi)  # fmt: skip
 
@@ -151,16 +163,20 @@ def phase_crossings(stack: ResponseStack, target_deg: float) -> list[list[float]
     """``Response.phase_crossings(target_deg)`` of every response of ``stack``, all
     brackets refined together (rad/s, ascending); each response's cache of crossings
     for ``target_deg`` is filled, so its own later searches are free."""
-    found: list[list[float]] = []
-    parts = []
-    for v, r in enumerate(stack.responses):
-        values = np.rad2deg(r.phase_rad) - target_deg
-        s = np.sign(values)
-        found.append([float(r.omega[j]) for j in np.flatnonzero(s == 0)])
-        ch = np.flatnonzero(s[:-1] * s[1:] < 0)
-        parts.append((np.full(ch.size, v), ch, values[ch], values[ch + 1]))
-    member, i, v_lo, v_hi = (np.concatenate(x) for x in zip(*parts, strict=True))
-    member, i = member.astype(int), i.astype(int)
+    # every response's scan at once, on their phases concatenated (the steps between
+    # two responses left out): numpy's elementwise operations, so the same brackets
+    omega, phase, _, starts = stack.flat
+    values = phase - target_deg
+    s = np.sign(values)
+    zeros = np.flatnonzero(s == 0)
+    ch = np.flatnonzero(s[:-1] * s[1:] < 0)
+    ch = ch[~np.isin(ch + 1, starts)]
+    owner_zero = np.searchsorted(starts, zeros, side="right") - 1
+    found: list[list[float]] = [[] for _ in stack.responses]
+    for v, w in zip(owner_zero.tolist(), omega[zeros].tolist(), strict=True):
+        found[v].append(w)
+    member = np.searchsorted(starts, ch, side="right") - 1
+    i, v_lo, v_hi = ch - starts[member], values[ch], values[ch + 1]
     if member.size:
         target = np.full(member.size, float(target_deg))
         for v, w in zip(member, _refine_phase(stack, member, i, target, v_lo, v_hi), strict=True):
@@ -176,19 +192,26 @@ def gain_crossings(
 ) -> list[list[float]]:
     """``stack.responses[member[k]].gain_crossings(target_db[k])`` for every k, all
     brackets refined together (frequencies rad/s, ascending)."""
-    found: list[list[float]] = []
-    parts = []
-    for k, (v, target) in enumerate(zip(member, target_db, strict=True)):
-        r = stack.responses[v]
-        values = r.mag_db - target
-        s = np.sign(values)
-        found.append([float(r.omega[j]) for j in np.flatnonzero(s == 0)])
-        ch = np.flatnonzero(s[:-1] * s[1:] < 0)
-        parts.append((np.full(ch.size, k), np.full(ch.size, v), np.full(ch.size, float(target)),
-                      r.omega[ch], r.omega[ch + 1], values[ch], values[ch + 1]))  # fmt: skip
-    row, owner, tgt, lo, hi, f_lo, f_hi = (np.concatenate(x) for x in zip(*parts, strict=True))
+    # every pair's scan at once, on their gains concatenated (the steps between two
+    # pairs left out): numpy's elementwise operations, so the same brackets
+    omega, _, mag, starts = stack.flat
+    owners = np.asarray(member, dtype=int)
+    sizes = starts[owners + 1] - starts[owners]
+    begin = np.concatenate([[0], np.cumsum(sizes)]).astype(int)  # each pair's, here
+    at = np.arange(begin[-1]) + np.repeat(starts[owners] - begin[:-1], sizes)
+    values = mag[at] - np.repeat(np.asarray(target_db, float), sizes)
+    s = np.sign(values)
+    zeros = np.flatnonzero(s == 0)
+    ch = np.flatnonzero(s[:-1] * s[1:] < 0)
+    ch = ch[~np.isin(ch + 1, begin)]
+    found: list[list[float]] = [[] for _ in owners]
+    pair = np.searchsorted(begin, zeros, side="right") - 1
+    for k, w in zip(pair.tolist(), omega[at[zeros]].tolist(), strict=True):
+        found[k].append(w)
+    row = np.searchsorted(begin, ch, side="right") - 1
+    owner, tgt = owners[row], np.asarray(target_db, float)[row]
+    lo, hi, f_lo, f_hi = omega[at[ch]], omega[at[ch] + 1], values[ch], values[ch + 1]
     if row.size:
-        owner = owner.astype(int)
 
         def f(w: np.ndarray, at: np.ndarray) -> np.ndarray:
             return 20.0 * stack.log10_abs_angle(owner[at], w)[0] - tgt[at]
