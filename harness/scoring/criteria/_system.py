@@ -230,22 +230,78 @@ def _ss2tf(
     c: np.ndarray,
     d: np.ndarray,
     eigenvalues: np.ndarray | None = None,
+    closed_eigenvalues: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The polynomials of a SISO realization as scipy's ``ss2tf`` (the same as
     ``control.tf``) gives them: ``den = det(sI - A)``, ``num = det(sI - A + B C) +
     (D - 1) den``, both from ``np.poly``; scipy itself for a static gain.
-    ``eigenvalues``: ``np.linalg.eigvals(a)`` if the caller has them (``np.poly(a)``
-    is ``np.poly`` of them, the same bits)."""
+    ``eigenvalues``, ``closed_eigenvalues``: ``np.linalg.eigvals`` of ``a`` and of
+    ``a - b @ c`` if the caller has them (``np.poly`` of a matrix is ``np.poly`` of its
+    eigenvalues, the same bits)."""
     if a.shape[0] == 0:
         from scipy.signal import ss2tf
 
         num_2d, den = ss2tf(a, b, c, d)
         return num_2d[0], den
     den = np.poly(a if eigenvalues is None else eigenvalues)
-    return np.poly(a - b @ c) + (d[0] - 1.0) * den, den
+    closed = a - b @ c if closed_eigenvalues is None else closed_eigenvalues
+    return np.poly(closed) + (d[0] - 1.0) * den, den
 
 
-def as_rational(system: SystemLike, name: str = "system") -> Rational:
+def ss_eigenvalues(
+    systems: Sequence[StateSpace],
+) -> list[tuple[np.ndarray, np.ndarray] | None]:
+    """``(eigvals(A), eigvals(A - B C))`` of each SISO realization with n >= 1 states
+    and finite matrices (else None), those of one n by one stacked ``np.linalg.eigvals``
+    each (LAPACK on each matrix, as a call of its own): what ``as_rational`` computes
+    of them, for ``as_rational(system, eigenvalues=...)``."""
+    out: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(systems)
+    by_n: dict[int, list[int]] = {}
+    for i, sys_ in enumerate(systems):
+        a = np.asarray(sys_.A, dtype=float) if isinstance(sys_, StateSpace) else np.empty(0)
+        if a.ndim == 2 and a.shape[0] and np.asarray(sys_.B).shape[1:] == (1,):
+            by_n.setdefault(a.shape[0], []).append(i)
+    for members in by_n.values():
+        mats = [[np.asarray(m, dtype=float) for m in (systems[i].A, systems[i].B, systems[i].C)]
+                for i in members]  # fmt: skip
+        if not all(np.all(np.isfinite(m)) for row in mats for m in row):
+            continue
+        own = np.linalg.eigvals(np.stack([a for a, _, _ in mats]))
+        closed = np.linalg.eigvals(np.stack([a - b @ c for a, b, c in mats]))
+        for k, i in enumerate(members):
+            out[i] = (own[k], closed[k])
+    return out
+
+
+def polynomial_roots(polys: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """``np.roots`` of each real polynomial (highest power first), its operations: the
+    companion matrices of one size by one stacked ``np.linalg.eigvals`` (LAPACK on each
+    matrix, as a call of its own), the roots at zero appended."""
+    out: list[np.ndarray] = [np.empty(0)] * len(polys)
+    by_size: dict[int, list[tuple[int, np.ndarray, int]]] = {}
+    for i, p in enumerate(polys):
+        p = np.asarray(p, dtype=float)
+        non_zero = np.nonzero(p)[0]
+        if p.ndim != 1 or len(non_zero) < 2:
+            out[i] = np.roots(p)  # a constant or a monomial: numpy's own
+            continue
+        trailing = len(p) - int(non_zero[-1]) - 1
+        p = p[int(non_zero[0]) : int(non_zero[-1]) + 1]
+        companion = np.diag(np.ones((len(p) - 2,), p.dtype), -1)
+        companion[0, :] = -p[1:] / p[0]
+        by_size.setdefault(len(p), []).append((i, companion, trailing))
+    for group in by_size.values():
+        roots = np.linalg.eigvals(np.stack([a for _, a, _ in group]))
+        for (i, _, trailing), r in zip(group, roots, strict=True):
+            out[i] = np.hstack((r, np.zeros(trailing, r.dtype)))
+    return out
+
+
+def as_rational(
+    system: SystemLike,
+    name: str = "system",
+    eigenvalues: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Rational:
     """Validate ``system`` and return it as a proper :class:`Rational`.
 
     Coefficients given as a transfer function or ``(num, den)`` are used exactly as given
@@ -259,6 +315,8 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
         SISO system, continuous time.
     name : str
         Used in error messages.
+    eigenvalues : (ndarray, ndarray), optional
+        A state-space model's ``ss_eigenvalues`` if the caller has them (many at once).
 
     Raises
     ------
@@ -280,8 +338,13 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
         if not all(np.all(np.isfinite(m)) for m in mats):
             raise ValueError(f"{name}: state-space matrices contain non-finite values")
         # the realization's poles, for the denominator and kept (``Rational.poles``)
-        poles = np.linalg.eigvals(mats[0]) if mats[0].shape[0] else None
-        obj = _ss2tf(mats[0], mats[1], mats[2], mats[3], eigenvalues=poles)
+        closed = None
+        if eigenvalues is not None and mats[0].shape[0]:
+            poles, closed = eigenvalues
+        else:
+            poles = np.linalg.eigvals(mats[0]) if mats[0].shape[0] else None
+        obj = _ss2tf(mats[0], mats[1], mats[2], mats[3], eigenvalues=poles,
+                     closed_eigenvalues=closed)  # fmt: skip
         realization = (mats[0], mats[1], mats[2], mats[3])
     if types is not None and isinstance(obj, types[1]):
         if obj.ninputs != 1 or obj.noutputs != 1:

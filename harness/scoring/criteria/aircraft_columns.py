@@ -14,7 +14,12 @@ import numpy as np
 from harness.core.memo import Memo, arrays_key
 from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import Rational, as_rational
+from harness.scoring.criteria._system import (
+    Rational,
+    as_rational,
+    polynomial_roots,
+    ss_eigenvalues,
+)
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
 from harness.scoring.criteria.bandwidth import BandwidthResult
 from harness.scoring.criteria.cap import airframe_eigenvalues, cap_from_longitudinal, short_period
@@ -76,6 +81,29 @@ def controlled_element(vehicle: VehicleLoop) -> Rational:
     return _CONTROLLED.get(
         vehicle.aircraft_key, lambda: as_rational(vehicle.theta_per_cmd, "controlled_element")
     )
+
+
+def controlled_elements(vehicles: Sequence[VehicleLoop]) -> list[Rational]:
+    """``controlled_element`` of every vehicle; the aircraft not yet kept are made
+    together, their eigenvalues by one stacked solve per state dimension
+    (``_system.ss_eigenvalues``: each the same bits as its own call)."""
+    todo: dict[tuple, VehicleLoop] = {}
+    for vehicle in vehicles:
+        if vehicle.aircraft_key not in todo and _CONTROLLED.find(vehicle.aircraft_key) is None:
+            todo[vehicle.aircraft_key] = vehicle
+    systems = [v.theta_per_cmd for v in todo.values()]
+    made = {}
+    for key, system, eig in zip(todo, systems, ss_eigenvalues(systems), strict=True):
+        try:
+            made[key] = as_rational(system, "controlled_element", eigenvalues=eig)
+        except ValueError:
+            continue  # made, or failing, on its own when asked for
+    # their zeros (for their grids) together too, as ``Rational.roots`` finds them
+    zeros = polynomial_roots([yc.num for yc in made.values()])
+    for (key, yc), z in zip(made.items(), zeros, strict=True):
+        yc.__dict__["_roots"] = np.concatenate([z, yc.poles()])
+        _CONTROLLED.put(key, yc)
+    return [controlled_element(v) for v in vehicles]
 
 
 def attitude_key(vehicle: VehicleLoop) -> tuple:

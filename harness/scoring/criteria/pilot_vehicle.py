@@ -19,6 +19,7 @@ from harness.scoring.criteria.aircraft_columns import (
     attitude_key,
     batch_attitude_columns,
     controlled_element,
+    controlled_elements,
 )
 from harness.scoring.criteria.describing import saturation_df
 from harness.scoring.criteria.loop import LoopResult, loop_analysis
@@ -174,7 +175,10 @@ def batch_analyses(
     """``loop_analyses`` of every vehicle at each of its ``distinct_gains``, all vehicles
     at once (``loop_analysis_many``); where that fails, ``None`` for every vehicle, so
     each is computed, or fails, on its own."""
-    loops = [(controlled_element(v), v.pilot_num, v.pilot_den, v.delay_s) for v in vehicles]
+    elements = controlled_elements(vehicles)
+    loops = [
+        (yc, v.pilot_num, v.pilot_den, v.delay_s) for yc, v in zip(elements, vehicles, strict=True)
+    ]
     distinct = [distinct_gains(g) for g in gains]
     try:
         return list(loop_analysis_many(loops, distinct, omega_range_rad_s=OMEGA_RANGE_RAD_S))
