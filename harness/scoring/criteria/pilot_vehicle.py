@@ -92,23 +92,21 @@ def vehicle_columns(
     by_gain = {}
     shared = _floats(attitude)  # the aircraft's columns, converted once for every gain
     for k, pv, onset, cycle in zip(distinct, analyses, onsets, cycles, strict=True):
-        out = _floats({
-            "k_crit": pv.k_crit,
-            "omega_crit_rad_s": pv.omega_crit_rad_s,
-            "gain_margin_db": pv.gain_margin_db,
-            "phase_margin_deg": pv.phase_margin_deg,
-            "crossover_rad_s": pv.crossover_rad_s,
-        })  # fmt: skip
-        out |= shared
-        out |= _floats(cycle)
-        out |= _floats({
-            "olop_frequency_rad_s": onset.olop_frequency_rad_s,
-            "olop_phase_deg": onset.olop_phase_deg,
-            "olop_gain_db": onset.olop_gain_db,
-            "olop_predicts_pio": onset.olop_predicts_pio,
+        # one dict in ``_floats``' terms (every value but a string a float), keys in order
+        by_gain[k] = {
+            "k_crit": float(pv.k_crit),
+            "omega_crit_rad_s": float(pv.omega_crit_rad_s),
+            "gain_margin_db": float(pv.gain_margin_db),
+            "phase_margin_deg": float(pv.phase_margin_deg),
+            "crossover_rad_s": float(pv.crossover_rad_s),
+            **shared,
+            **_floats(cycle),
+            "olop_frequency_rad_s": float(onset.olop_frequency_rad_s),
+            "olop_phase_deg": float(onset.olop_phase_deg),
+            "olop_gain_db": float(onset.olop_gain_db),
+            "olop_predicts_pio": float(onset.olop_predicts_pio),
             "olop_reason": onset.reason,
-        })  # fmt: skip
-        by_gain[k] = out
+        }
     return [dict(by_gain[float(g)]) for g in gains]
 
 
