@@ -15,7 +15,7 @@ from harness.scoring.criteria._kernels import (
     period_brackets,
     unwrapped_at,
 )
-from harness.scoring.criteria._resolvent import triangular_solve
+from harness.scoring.criteria._resolvent import Resolvent, ResolventStack, triangular_solve
 from harness.scoring.criteria.rate_loop import _closed
 
 
@@ -159,3 +159,23 @@ def test_period_brackets_are_the_array_scan() -> None:
     assert np.array_equal(at, np.nonzero(u == level)) and at.shape[1] == 2
     assert np.array_equal(bracket, np.stack([r[keep], i[keep]]))
     assert np.array_equal(target, np.stack([top[keep], v_lo[keep], v_hi[keep]]))
+
+
+def test_stacked_back_substitution_is_the_numpy_forms_to_the_bit() -> None:
+    """``ResolventStack.values`` (the compiled loop) against its numpy form (row products
+    by ``einsum``, numpy's division) at pairs of 30 badly scaled 6-state systems."""
+    rng = np.random.default_rng(2)
+    systems = []
+    for k in range(30):
+        a = rng.normal(size=(6, 6)) * 10.0 ** rng.uniform(-2, 2)
+        d = rng.normal(size=(1, 1)) * (k % 2)
+        systems.append(Resolvent(a, rng.normal(size=(6, 1)), rng.normal(size=(1, 6)), d))
+    stack = ResolventStack(systems)
+    member, s = rng.integers(0, 30, 3000), 1j * 10.0 ** rng.uniform(-3, 3, 3000)
+    t, n = stack.t[member], stack.t.shape[1]
+    x = np.empty((member.size, n), dtype=complex)
+    for i in range(n - 1, -1, -1):
+        acc = stack.ub[member, i] + np.einsum("rj,rj->r", t[:, i, i + 1 :], x[:, i + 1 :])
+        x[:, i] = acc / (s - t[:, i, i])
+    want = np.einsum("rj,rj->r", stack.cu[member], x) + stack.d[member]
+    assert np.array_equal(stack.values(member, s), want)

@@ -254,3 +254,30 @@ def unwrap_into(phase, out):  # pragma: no cover - compiled
                     mod = pi
                 total = total + (mod - d)
             out[r, j] = phase[r, j] + total
+
+
+@njit(cache=True, error_model="numpy")
+def stacked_back_substitute(t, ub, cu, d, member, s, out):  # pragma: no cover - compiled
+    """``out[p] = cu_v (s_p I - t_v)^-1 ub_v + d_v`` with ``v = member[p]``, for every
+    pair p (``ResolventStack.values``: ``t`` ``(V, n, n)`` upper triangular, ``ub``,
+    ``cu`` ``(V, n)``, ``d`` ``(V,)``), numpy's operations in numpy's order: each row's
+    products summed from zero in order, as ``einsum`` sums them, added to ``ub``; the
+    division as numpy's; ``d`` added to the output's sum."""
+    n = t.shape[1]
+    x = np.empty(n, dtype=np.complex128)
+    for p in range(member.size):
+        v = member[p]
+        for i in range(n - 1, -1, -1):
+            acc_re, acc_im = 0.0, 0.0
+            for j in range(i + 1, n):
+                a, b = t[v, i, j], x[j]
+                acc_re += a.real * b.real - a.imag * b.imag
+                acc_im += a.real * b.imag + a.imag * b.real
+            acc = ub[v, i] + complex(0.0 + acc_re, 0.0 + acc_im)
+            x[i] = _divide(acc, s[p] - t[v, i, i])
+        acc_re, acc_im = 0.0, 0.0
+        for j in range(n):
+            a, b = cu[v, j], x[j]
+            acc_re += a.real * b.real - a.imag * b.imag
+            acc_im += a.real * b.imag + a.imag * b.real
+        out[p] = complex((0.0 + acc_re) + d[v], (0.0 + acc_im) + 0.0)

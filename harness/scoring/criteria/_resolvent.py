@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import schur
 
-from harness.scoring.criteria._kernels import back_substitute
+from harness.scoring.criteria._kernels import back_substitute, stacked_back_substitute
 
 DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
@@ -99,16 +99,18 @@ class ResolventStack:
     """
 
     def __init__(self, resolvents: list[Resolvent]) -> None:
-        self.t = np.stack([r.t for r in resolvents])  # (V, n, n)
-        self.ub = np.stack([r.ub[:, 0] for r in resolvents])  # (V, n)
-        self.cu = np.stack([r.cu[0] for r in resolvents])  # (V, n)
-        self.d = np.array([r.d[0, 0] for r in resolvents])
+        self.t = np.stack([r.t for r in resolvents]).astype(complex)  # (V, n, n)
+        self.ub = np.stack([r.ub[:, 0] for r in resolvents]).astype(complex)  # (V, n)
+        self.cu = np.stack([r.cu[0] for r in resolvents]).astype(complex)  # (V, n)
+        self.d = np.array([r.d[0, 0] for r in resolvents], dtype=float)
 
     def values(self, member: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """``C (s_i I - A)^-1 B + D`` of system ``member[i]`` at ``s[i]`` (complex)."""
-        t, n = self.t[member], self.t.shape[1]
-        x = np.empty((member.size, n), dtype=complex)
-        for i in range(n - 1, -1, -1):
-            acc = self.ub[member, i] + np.einsum("rj,rj->r", t[:, i, i + 1 :], x[:, i + 1 :])
-            x[:, i] = acc / (s - t[:, i, i])
-        return np.einsum("rj,rj->r", self.cu[member], x) + self.d[member]
+        """``C (s_i I - A)^-1 B + D`` of system ``member[i]`` at ``s[i]`` (complex): the
+        back substitution of every pair in one compiled loop (``_kernels``), the
+        operations of the numpy form (row products summed by ``einsum``, numpy's
+        division), to the bit."""
+        out = np.empty(np.size(member), dtype=complex)
+        stacked_back_substitute(self.t, self.ub, self.cu, self.d,
+                                np.asarray(member, np.int64).reshape(-1),
+                                np.asarray(s, complex).reshape(-1), out)  # fmt: skip
+        return out
