@@ -27,6 +27,7 @@ criterion the loop is stable for ``0 < K < k_crit`` and first loses stability at
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -259,9 +260,19 @@ def critical_gain(
         k_at.insert(0, 1.0 / abs(low_gain))
     k_crit, w_crit = nan, nan
     if cross and stable:
-        i = int(np.argmin(k_at))
+        i = first_argmin(k_at)
         k_crit, w_crit = float(k_at[i]), float(cross[i])
     return (first[0] if first else nan), k_crit, w_crit, stable
+
+
+def first_argmin(values: Sequence[float]) -> int:
+    """``np.argmin`` of a non-empty sequence of floats (the first NaN if any, else the
+    first smallest), without making an array of it."""
+    values = [float(v) for v in values]
+    for i, v in enumerate(values):
+        if v != v:
+            return i
+    return min(range(len(values)), key=values.__getitem__)
 
 
 def wrap_phase_margin(phase_deg: np.ndarray) -> np.ndarray:
@@ -280,9 +291,12 @@ def loop_result(
     w_pc, k_crit, w_crit, stable = critical
     w_gc, pm = float("nan"), float("nan")
     if len(w_gcs):
-        j = int(np.argmin(pms))
+        j = first_argmin(pms)
         w_gc, pm = float(w_gcs[j]), float(pms[j])
-    gm = float(20 * np.log10(k_crit / k)) if np.isfinite(k_crit) else float("nan")
+    gm = float("nan")
+    if math.isfinite(k_crit):
+        ratio = k_crit / k  # math.log10 is libm's, as np.log10's float64 loop (same bits)
+        gm = 20 * math.log10(ratio) if ratio > 0 else float(20 * np.log10(ratio))
     return LoopResult(
         gain=k,
         crossover_rad_s=w_gc,
