@@ -61,6 +61,15 @@ class Resolvent:
         return np.moveaxis(y, 2, 0) + self.d  # (p, m, F) -> (F, p, m)
 
 
+def siso_values(resolvent: Resolvent, s: np.ndarray) -> np.ndarray:
+    """``resolvent.values(s)[:, 0, 0]`` of a single-input single-output resolvent, the
+    same operations without the ``(F, 1, 1)`` layout (s 1-D, complex)."""
+    if resolvent.n == 0 or s.size < DENSE_BELOW:
+        return resolvent.values(s)[:, 0, 0]
+    x = triangular_solve(resolvent.t, resolvent.ub, s).reshape(resolvent.n, -1)
+    return (resolvent.cu @ x)[0] + resolvent.d[0, 0]
+
+
 def dense_values(resolvents: list[Resolvent], s: np.ndarray) -> np.ndarray:
     """``resolvents[i].values(s[i])`` of SISO resolvents of one state dimension n >= 1,
     every pair by one batched dense solve (``(len(s),)`` complex): what ``values`` computes

@@ -19,7 +19,7 @@ import numpy as np
 
 from harness.core.memo import Memo
 from harness.core.statespace import StateSpace
-from harness.scoring.criteria._resolvent import Resolvent
+from harness.scoring.criteria._resolvent import Resolvent, siso_values
 
 if TYPE_CHECKING:  # python-control is accepted, never imported here (it loads matplotlib)
     import control
@@ -100,7 +100,7 @@ class Rational:
 
     def _log10_abs_angle(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ss is not None:
-            h = self.resolvent.values(s.reshape(-1))[:, 0, 0].reshape(s.shape)
+            h = siso_values(self.resolvent, s.reshape(-1)).reshape(s.shape)
             with np.errstate(divide="ignore"):
                 return np.log10(np.abs(h)), np.angle(h)
         ln, an = _log_poly(self.num, s)
