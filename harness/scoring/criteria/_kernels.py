@@ -9,6 +9,13 @@ numpy's order. Complex divisions are written as numpy forms them (Smith's scalin
 larger part of the divisor; a plain division by the squared modulus moved the
 ill-conditioned OLOP gain 5e-9 relative). ``error_model="numpy"``: a division by zero
 gives inf/nan, as in numpy.
+
+The others replace numpy forms to the bit (their tests compare them bit for bit):
+``unwrap_into`` (``np.unwrap`` along rows) and ``unwrapped_at`` (the same at chosen
+columns only, the angles of the steps that can wrap only); ``level_brackets`` and
+``period_brackets`` (``_loop_rows``' crossing scans); ``illinois_points`` and
+``illinois_update`` (``refine_rows``' step); ``stacked_back_substitute``
+(``ResolventStack.values``: ``einsum``'s sums, numpy's division).
 """
 
 from __future__ import annotations

@@ -248,55 +248,6 @@ def _ss2tf(
     return np.poly(closed) + (d[0] - 1.0) * den, den
 
 
-def ss_eigenvalues(
-    systems: Sequence[StateSpace],
-) -> list[tuple[np.ndarray, np.ndarray] | None]:
-    """``(eigvals(A), eigvals(A - B C))`` of each SISO realization with n >= 1 states
-    and finite matrices (else None), those of one n by one stacked ``np.linalg.eigvals``
-    each (LAPACK on each matrix, as a call of its own): what ``as_rational`` computes
-    of them, for ``as_rational(system, eigenvalues=...)``."""
-    out: list[tuple[np.ndarray, np.ndarray] | None] = [None] * len(systems)
-    by_n: dict[int, list[int]] = {}
-    for i, sys_ in enumerate(systems):
-        a = np.asarray(sys_.A, dtype=float) if isinstance(sys_, StateSpace) else np.empty(0)
-        if a.ndim == 2 and a.shape[0] and np.asarray(sys_.B).shape[1:] == (1,):
-            by_n.setdefault(a.shape[0], []).append(i)
-    for members in by_n.values():
-        mats = [[np.asarray(m, dtype=float) for m in (systems[i].A, systems[i].B, systems[i].C)]
-                for i in members]  # fmt: skip
-        if not all(np.all(np.isfinite(m)) for row in mats for m in row):
-            continue
-        own = np.linalg.eigvals(np.stack([a for a, _, _ in mats]))
-        closed = np.linalg.eigvals(np.stack([a - b @ c for a, b, c in mats]))
-        for k, i in enumerate(members):
-            out[i] = (own[k], closed[k])
-    return out
-
-
-def polynomial_roots(polys: Sequence[np.ndarray]) -> list[np.ndarray]:
-    """``np.roots`` of each real polynomial (highest power first), its operations: the
-    companion matrices of one size by one stacked ``np.linalg.eigvals`` (LAPACK on each
-    matrix, as a call of its own), the roots at zero appended."""
-    out: list[np.ndarray] = [np.empty(0)] * len(polys)
-    by_size: dict[int, list[tuple[int, np.ndarray, int]]] = {}
-    for i, p in enumerate(polys):
-        p = np.asarray(p, dtype=float)
-        non_zero = np.nonzero(p)[0]
-        if p.ndim != 1 or len(non_zero) < 2:
-            out[i] = np.roots(p)  # a constant or a monomial: numpy's own
-            continue
-        trailing = len(p) - int(non_zero[-1]) - 1
-        p = p[int(non_zero[0]) : int(non_zero[-1]) + 1]
-        companion = np.diag(np.ones((len(p) - 2,), p.dtype), -1)
-        companion[0, :] = -p[1:] / p[0]
-        by_size.setdefault(len(p), []).append((i, companion, trailing))
-    for group in by_size.values():
-        roots = np.linalg.eigvals(np.stack([a for _, a, _ in group]))
-        for (i, _, trailing), r in zip(group, roots, strict=True):
-            out[i] = np.hstack((r, np.zeros(trailing, r.dtype)))
-    return out
-
-
 def as_rational(
     system: SystemLike,
     name: str = "system",

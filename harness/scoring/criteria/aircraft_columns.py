@@ -12,14 +12,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from harness.core.memo import Memo, arrays_key
+from harness.scoring.criteria._eigen import polynomial_roots, ss_eigenvalues
 from harness.scoring.criteria._response import Response
 from harness.scoring.criteria._stacked import ResponseStack, phase_crossings
-from harness.scoring.criteria._system import (
-    Rational,
-    as_rational,
-    polynomial_roots,
-    ss_eigenvalues,
-)
+from harness.scoring.criteria._system import Rational, as_rational
 from harness.scoring.criteria.attitude_batch import attitude_criteria_many
 from harness.scoring.criteria.bandwidth import BandwidthResult
 from harness.scoring.criteria.cap import airframe_eigenvalues, cap_from_longitudinal, short_period
