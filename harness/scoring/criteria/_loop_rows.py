@@ -19,8 +19,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from harness.scoring.criteria._kernels import level_brackets, period_brackets
 from harness.scoring.criteria._resolvent import ResolventStack
-from harness.scoring.criteria._response import refine_rows
+from harness.scoring.criteria._response import refine_rows, unwrap_rows
 from harness.scoring.criteria._system import Rational
 
 
@@ -116,19 +117,21 @@ class _PolynomialRows:
             self.log_scale[row] = np.log10(scale)
 
     def log_abs_angle(self, member: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``_log_poly(p_member[i], s[i])`` for every pair i."""
+        """``_log_poly(p_member[i], s[i])`` for every pair i: each pair's branch only
+        (``|s| <= 1``: Horner at s; above: the reversed coefficients at 1/s), its
+        operations those of ``_log_poly``'s on its element."""
         big = np.abs(s) > 1.0
-        n = self.order[member]
+        log_abs, angle = np.empty(s.size), np.empty(s.size)
+        small, large = np.flatnonzero(~big), np.flatnonzero(big)
         with np.errstate(divide="ignore"):
-            inv = np.where(big, 1.0 / np.where(big, s, 1.0), 0.0)
-            v_small = _horner(self.q[member], np.where(big, 0.0, s))
-            v_big = _horner(self.reversed[member], inv)
-            log_abs = np.where(
-                big,
-                n * np.log10(np.abs(np.where(big, s, 1.0))) + np.log10(np.abs(v_big)),
-                np.log10(np.abs(v_small)),
-            )
-        angle = np.where(big, n * np.angle(s) + np.angle(v_big), np.angle(v_small))
+            if small.size:
+                v_small = _horner(self.q[member[small]], s[small])
+                log_abs[small], angle[small] = np.log10(np.abs(v_small)), np.angle(v_small)
+            if large.size:
+                s_big, n = s[large], self.order[member[large]]
+                v_big = _horner(self.reversed[member[large]], 1.0 / s_big)
+                log_abs[large] = n * np.log10(np.abs(s_big)) + np.log10(np.abs(v_big))
+                angle[large] = n * np.angle(s_big) + np.angle(v_big)
         return log_abs + self.log_scale[member], angle
 
 
@@ -174,7 +177,8 @@ class LoopRows:
         self.parts = PartValues(systems)
         self.omega = omega
         self.delay_s = np.asarray(delays_s, float)
-        grid = [system.log10_abs_angle(1j * omega) for system in systems]
+        s = 1j * omega
+        grid = [system.log10_abs_angle(s) for system in systems]
         log_abs_k, angle_k = np.array([g[0] for g in grid]), np.array([g[1] for g in grid])
         first, second = self.index[:, 0], self.index[:, 1]
         if np.all(second >= 0):
@@ -234,21 +238,15 @@ class LoopRows:
         """``Response.phase_crossings_every(base, period, with_targets=True)`` of every
         row: ``(freqs, targets)`` each, ascending."""
         phase = np.rad2deg(self.phase_rad)
-        u = (phase - base_deg) / period_deg
-        level = np.floor(u)
-        r0, j0 = np.nonzero(u == level)
-        r, i = np.nonzero(level[:, :-1] != level[:, 1:])
-        target = base_deg + period_deg * np.maximum(level[r, i], level[r, i + 1])
-        v_lo, v_hi = phase[r, i] - target, phase[r, i + 1] - target
-        keep = v_lo * v_hi < 0
-        r, i, target, v_lo, v_hi = r[keep], i[keep], target[keep], v_lo[keep], v_hi[keep]
+        (r0, j0), (r, i), (target, v_lo, v_hi) = _period_brackets(phase, base_deg, period_deg)
         roots = np.empty(0)
         if r.size:
             roots = refine_rows(lambda w, at: self.phase_deg_within(r[at], w) - target[at],
                                 self.omega[i], self.omega[i + 1], v_lo, v_hi)  # fmt: skip
         rows = np.concatenate([r0, r])
         freqs = np.concatenate([self.omega[j0], roots])
-        targets = np.concatenate([base_deg + period_deg * level[r0, j0], target])
+        on_level = base_deg + period_deg * np.floor((phase[r0, j0] - base_deg) / period_deg)
+        targets = np.concatenate([on_level, target])
         return _per_row(len(self.index), rows, freqs, targets)
 
     def gain_crossings(
@@ -256,21 +254,8 @@ class LoopRows:
     ) -> list[list[float]]:
         """``Response.gain_crossings(target_db[k])`` of row ``member[k]`` for every k
         (rad/s, ascending)."""
-        owner, tgt = np.asarray(member, dtype=int), np.asarray(target_db, float)
-        rows = self.mag_db.shape[0]
-        per = owner.size // max(rows, 1)
-        if per * rows == owner.size and np.array_equal(owner, np.arange(owner.size) // per):
-            # each row's targets in a row: compare its gains with them, no gather
-            mag = self.mag_db[:, None, :]
-            at = tgt.reshape(rows, per, 1)
-            above = (mag > at).reshape(owner.size, -1)
-            below = (mag < at).reshape(owner.size, -1)
-            k0, j0 = np.nonzero((mag == at).reshape(owner.size, -1))
-        else:
-            above = self.mag_db[owner] > tgt[:, None]
-            below = self.mag_db[owner] < tgt[:, None]
-            k0, j0 = np.nonzero(self.mag_db[owner] == tgt[:, None])
-        k, i = np.nonzero((above[:, :-1] & below[:, 1:]) | (below[:, :-1] & above[:, 1:]))
+        owner, tgt = np.asarray(member, dtype=np.int64), np.asarray(target_db, float)
+        (k0, j0), (k, i) = _level_brackets(self.mag_db, owner, tgt)
         roots = np.empty(0)
         if k.size:
             own, tk = owner[k], tgt[k]
@@ -285,6 +270,32 @@ class LoopRows:
         return [w for w, _ in _per_row(owner.size, found, freqs, freqs)]
 
 
+def _level_brackets(
+    values: np.ndarray, owner: np.ndarray, targets: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(k0, j0)``, ``(k, i)``: as ``np.nonzero`` of ``values[owner] == targets[:, None]``
+    and of the steps from above to below ``targets`` or back (``_kernels.level_brackets``,
+    one pass over the rows instead of their comparisons as arrays)."""
+    empty = np.empty((2, 0), dtype=np.int64)
+    n_at, n_br = level_brackets(values, owner, targets, True, empty, empty)
+    at, bracket = np.empty((2, n_at), dtype=np.int64), np.empty((2, n_br), dtype=np.int64)
+    level_brackets(values, owner, targets, False, at, bracket)
+    return at, bracket
+
+
+def _period_brackets(
+    phase: np.ndarray, base_deg: float, period_deg: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_kernels.period_brackets`` of ``phase`` (deg): its points on a level, its
+    brackets ``(rows, steps)`` and ``(levels, v_lo, v_hi)``."""
+    empty, none = np.empty((2, 0), dtype=np.int64), np.empty((3, 0))
+    n_at, n_br = period_brackets(phase, base_deg, period_deg, True, empty, empty, none)
+    at, bracket = np.empty((2, n_at), dtype=np.int64), np.empty((2, n_br), dtype=np.int64)
+    target = np.empty((3, n_br))
+    period_brackets(phase, base_deg, period_deg, False, at, bracket, target)
+    return at, bracket, target
+
+
 def _per_row(
     n_rows: int, rows: np.ndarray, freqs: np.ndarray, targets: np.ndarray
 ) -> list[tuple[list[float], list[float]]]:
@@ -294,19 +305,3 @@ def _per_row(
     cuts = np.searchsorted(rows, np.arange(n_rows + 1)).tolist()
     w_list, t_list = freqs.tolist(), targets.tolist()
     return [(w_list[a:b], t_list[a:b]) for a, b in itertools.pairwise(cuts)]
-
-
-def unwrap_rows(phase: np.ndarray) -> np.ndarray:
-    """``np.unwrap(phase, axis=1)`` (rad), to the last bit: numpy's correction computed
-    only at the steps it keeps (``|step| >= π``, few), then summed along each row as
-    numpy's ``cumsum`` of the corrections does."""
-    step = np.diff(phase, axis=1)
-    r, j = np.nonzero(~(np.abs(step) < np.pi))
-    d = step[r, j]
-    mod = np.mod(d + np.pi, 2 * np.pi) + -np.pi
-    mod[(mod == -np.pi) & (d > 0)] = np.pi
-    correction = np.zeros_like(step)
-    correction[r, j] = mod - d
-    out = phase.copy()
-    out[:, 1:] = phase[:, 1:] + np.cumsum(correction, axis=1)
-    return out

@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import schur
 
-from harness.scoring.criteria._kernels import back_substitute
+from harness.scoring.criteria._kernels import back_substitute, stacked_back_substitute
 
-_DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
+DENSE_BELOW = 24  # frequencies: fewer than this take numpy's batched dense solve
 
 
 class Resolvent:
@@ -52,13 +52,33 @@ class Resolvent:
         s = np.asarray(s, dtype=complex).reshape(-1)
         if self.n == 0:
             return np.broadcast_to(self.d.astype(complex), (s.size, *self.d.shape)).copy()
-        if s.size < _DENSE_BELOW:
+        if s.size < DENSE_BELOW:
             m = s[:, None, None] * np.eye(self.n) - self.a
             x = np.linalg.solve(m, np.broadcast_to(self.b, (s.size, *self.b.shape)))
             return self.c @ x + self.d
         x = triangular_solve(self.t, self.ub, s).reshape(self.n, -1)
         y = (self.cu @ x).reshape(self.c.shape[0], self.b.shape[1], s.size)
         return np.moveaxis(y, 2, 0) + self.d  # (p, m, F) -> (F, p, m)
+
+
+def siso_values(resolvent: Resolvent, s: np.ndarray) -> np.ndarray:
+    """``resolvent.values(s)[:, 0, 0]`` of a single-input single-output resolvent, the
+    same operations without the ``(F, 1, 1)`` layout (s 1-D, complex)."""
+    if resolvent.n == 0 or s.size < DENSE_BELOW:
+        return resolvent.values(s)[:, 0, 0]
+    x = triangular_solve(resolvent.t, resolvent.ub, s).reshape(resolvent.n, -1)
+    return (resolvent.cu @ x)[0] + resolvent.d[0, 0]
+
+
+def dense_values(resolvents: list[Resolvent], s: np.ndarray) -> np.ndarray:
+    """``resolvents[i].values(s[i])`` of SISO resolvents of one state dimension n >= 1,
+    every pair by one batched dense solve (``(len(s),)`` complex): what ``values`` computes
+    below ``DENSE_BELOW`` frequencies (each matrix its own LAPACK solve), to the bit."""
+    a = np.stack([r.a for r in resolvents])
+    b, c = np.stack([r.b for r in resolvents]), np.stack([r.c for r in resolvents])
+    d = np.stack([r.d for r in resolvents])
+    m = np.asarray(s, complex)[:, None, None] * np.eye(a.shape[1]) - a
+    return (c @ np.linalg.solve(m, b) + d)[:, 0, 0]
 
 
 def triangular_solve(t: np.ndarray, rhs: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -88,16 +108,18 @@ class ResolventStack:
     """
 
     def __init__(self, resolvents: list[Resolvent]) -> None:
-        self.t = np.stack([r.t for r in resolvents])  # (V, n, n)
-        self.ub = np.stack([r.ub[:, 0] for r in resolvents])  # (V, n)
-        self.cu = np.stack([r.cu[0] for r in resolvents])  # (V, n)
-        self.d = np.array([r.d[0, 0] for r in resolvents])
+        self.t = np.stack([r.t for r in resolvents]).astype(complex)  # (V, n, n)
+        self.ub = np.stack([r.ub[:, 0] for r in resolvents]).astype(complex)  # (V, n)
+        self.cu = np.stack([r.cu[0] for r in resolvents]).astype(complex)  # (V, n)
+        self.d = np.array([r.d[0, 0] for r in resolvents], dtype=float)
 
     def values(self, member: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """``C (s_i I - A)^-1 B + D`` of system ``member[i]`` at ``s[i]`` (complex)."""
-        t, n = self.t[member], self.t.shape[1]
-        x = np.empty((member.size, n), dtype=complex)
-        for i in range(n - 1, -1, -1):
-            acc = self.ub[member, i] + np.einsum("rj,rj->r", t[:, i, i + 1 :], x[:, i + 1 :])
-            x[:, i] = acc / (s - t[:, i, i])
-        return np.einsum("rj,rj->r", self.cu[member], x) + self.d[member]
+        """``C (s_i I - A)^-1 B + D`` of system ``member[i]`` at ``s[i]`` (complex): the
+        back substitution of every pair in one compiled loop (``_kernels``), the
+        operations of the numpy form (row products summed by ``einsum``, numpy's
+        division), to the bit."""
+        out = np.empty(np.size(member), dtype=complex)
+        stacked_back_substitute(self.t, self.ub, self.cu, self.d,
+                                np.asarray(member, np.int64).reshape(-1),
+                                np.asarray(s, complex).reshape(-1), out)  # fmt: skip
+        return out

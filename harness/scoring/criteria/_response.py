@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from harness.core.memo import Memo, frozen_array
+from harness.scoring.criteria._kernels import illinois_points, illinois_update, unwrap_into
 from harness.scoring.criteria._system import Rational, check_delay
 
 MAX_GRID_POINTS = 40_000  # frequency grid size cap (a 100-decade span still gets 400/decade)
@@ -72,6 +73,8 @@ def frequency_grid(
             half = max(width, 1e-9 * w0)
             local = w0 + half * np.linspace(-10.0, 10.0, 81)
             grid.append(local[(local > lo_rad_s) & (local < hi_rad_s)])
+    if len(grid) == 1 and np.all(grid[0][1:] > grid[0][:-1]):
+        return grid[0]  # np.unique's values already (read-only: shared by log_grid)
     return np.unique(np.concatenate(grid))
 
 
@@ -107,7 +110,7 @@ class Response:
             omega_range_rad_s = system_range(rational, self.delay_s)
         self.omega = frequency_grid(rational, *omega_range_rad_s, per_decade=per_decade)
         log_abs, angle = rational.log10_abs_angle(1j * self.omega)
-        raw = np.unwrap(angle)
+        raw = unwrap_rows(angle[None, :])[0]  # np.unwrap's, to the bit, cheaper
         ref = np.deg2rad(rational.low_frequency_phase_deg())
         raw += 2 * np.pi * np.round((ref - raw[0]) / (2 * np.pi))
         self._rational_phase_rad = raw
@@ -248,26 +251,31 @@ def refine_rows(
     each step evaluates the brackets still open only (about half of them, summed over
     the steps), unless ``every`` (then ``rows`` is all of them, for an ``f`` of every
     bracket at once). Each bracket's value must not depend on the others'."""
-    a, b = np.array(lo, float), np.array(hi, float)
-    fa, fb = np.array(f_lo, float), np.array(f_hi, float)
+    shape = np.shape(lo)
+    a, b = np.array(lo, float).reshape(-1), np.array(hi, float).reshape(-1)
+    fa, fb = np.array(f_lo, float).reshape(-1), np.array(f_hi, float).reshape(-1)
     every_row = np.arange(a.size)
+    open_, c = np.empty(a.size, dtype=bool), np.empty(a.size)
     for _ in range(max_iter):
-        open_ = np.abs(b - a) > 2 * (xtol + rtol * np.abs(b))
-        if not open_.any():
+        # the step's arithmetic as one compiled pass each (``_kernels``): numpy's
+        # elementwise operations, in its order, so the same iterates to the bit
+        if not illinois_points(a, b, fa, fb, float(xtol), float(rtol), open_, c):
             break
-        with np.errstate(divide="ignore", invalid="ignore"):  # closed brackets: unused
-            c = np.where(open_, b - fb * (b - a) / (fb - fa), b)
-        c = np.where(np.isfinite(c) & (c > np.minimum(a, b)) & (c < np.maximum(a, b)),
-                     c, 0.5 * (a + b))  # fmt: skip
         if every:
             fc = np.where(open_, f(c, every_row), fb)
         else:
             rows = np.flatnonzero(open_)
             fc = fb.copy()
             fc[rows] = f(c[rows], rows)
-        flip = fc * fb < 0  # the root lies between b and c: a takes b's place
-        a, fa = np.where(flip, b, a), np.where(flip, fb, 0.5 * fa)
-        b, fb = np.where(open_, c, b), np.where(open_, fc, fb)
-        done = fc == 0
-        a, fa = np.where(done, c, a), np.where(done, fc, fa)
-    return b
+        illinois_update(a, b, fa, fb, c, np.asarray(fc, float), open_)
+    return b.reshape(shape)
+
+
+def unwrap_rows(phase: np.ndarray) -> np.ndarray:
+    """``np.unwrap(phase, axis=1)`` (rad, 2-D), to the last bit, in one compiled pass
+    (``_kernels.unwrap_into``: numpy's correction at the steps it keeps, ``|step| >= π``,
+    summed along each row as numpy's ``cumsum`` of the corrections does)."""
+    phase = np.ascontiguousarray(phase, dtype=float)
+    out = np.empty_like(phase)
+    unwrap_into(phase, out)
+    return out

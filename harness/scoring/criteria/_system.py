@@ -19,7 +19,7 @@ import numpy as np
 
 from harness.core.memo import Memo
 from harness.core.statespace import StateSpace
-from harness.scoring.criteria._resolvent import Resolvent
+from harness.scoring.criteria._resolvent import Resolvent, siso_values
 
 if TYPE_CHECKING:  # python-control is accepted, never imported here (it loads matplotlib)
     import control
@@ -100,7 +100,7 @@ class Rational:
 
     def _log10_abs_angle(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self.ss is not None:
-            h = self.resolvent.values(s.reshape(-1))[:, 0, 0].reshape(s.shape)
+            h = siso_values(self.resolvent, s.reshape(-1)).reshape(s.shape)
             with np.errstate(divide="ignore"):
                 return np.log10(np.abs(h)), np.angle(h)
         ln, an = _log_poly(self.num, s)
@@ -230,22 +230,29 @@ def _ss2tf(
     c: np.ndarray,
     d: np.ndarray,
     eigenvalues: np.ndarray | None = None,
+    closed_eigenvalues: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The polynomials of a SISO realization as scipy's ``ss2tf`` (the same as
     ``control.tf``) gives them: ``den = det(sI - A)``, ``num = det(sI - A + B C) +
     (D - 1) den``, both from ``np.poly``; scipy itself for a static gain.
-    ``eigenvalues``: ``np.linalg.eigvals(a)`` if the caller has them (``np.poly(a)``
-    is ``np.poly`` of them, the same bits)."""
+    ``eigenvalues``, ``closed_eigenvalues``: ``np.linalg.eigvals`` of ``a`` and of
+    ``a - b @ c`` if the caller has them (``np.poly`` of a matrix is ``np.poly`` of its
+    eigenvalues, the same bits)."""
     if a.shape[0] == 0:
         from scipy.signal import ss2tf
 
         num_2d, den = ss2tf(a, b, c, d)
         return num_2d[0], den
     den = np.poly(a if eigenvalues is None else eigenvalues)
-    return np.poly(a - b @ c) + (d[0] - 1.0) * den, den
+    closed = a - b @ c if closed_eigenvalues is None else closed_eigenvalues
+    return np.poly(closed) + (d[0] - 1.0) * den, den
 
 
-def as_rational(system: SystemLike, name: str = "system") -> Rational:
+def as_rational(
+    system: SystemLike,
+    name: str = "system",
+    eigenvalues: tuple[np.ndarray, np.ndarray] | None = None,
+) -> Rational:
     """Validate ``system`` and return it as a proper :class:`Rational`.
 
     Coefficients given as a transfer function or ``(num, den)`` are used exactly as given
@@ -259,6 +266,8 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
         SISO system, continuous time.
     name : str
         Used in error messages.
+    eigenvalues : (ndarray, ndarray), optional
+        A state-space model's ``ss_eigenvalues`` if the caller has them (many at once).
 
     Raises
     ------
@@ -280,8 +289,13 @@ def as_rational(system: SystemLike, name: str = "system") -> Rational:
         if not all(np.all(np.isfinite(m)) for m in mats):
             raise ValueError(f"{name}: state-space matrices contain non-finite values")
         # the realization's poles, for the denominator and kept (``Rational.poles``)
-        poles = np.linalg.eigvals(mats[0]) if mats[0].shape[0] else None
-        obj = _ss2tf(mats[0], mats[1], mats[2], mats[3], eigenvalues=poles)
+        closed = None
+        if eigenvalues is not None and mats[0].shape[0]:
+            poles, closed = eigenvalues
+        else:
+            poles = np.linalg.eigvals(mats[0]) if mats[0].shape[0] else None
+        obj = _ss2tf(mats[0], mats[1], mats[2], mats[3], eigenvalues=poles,
+                     closed_eigenvalues=closed)  # fmt: skip
         realization = (mats[0], mats[1], mats[2], mats[3])
     if types is not None and isinstance(obj, types[1]):
         if obj.ninputs != 1 or obj.noutputs != 1:

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from harness.core.memo import Memo
+from harness.scoring.criteria._resolvent import DENSE_BELOW, dense_values
 from harness.scoring.criteria._response import refine
 from harness.scoring.criteria._system import Rational
 from harness.scoring.criteria.aircraft_columns import (
@@ -18,6 +19,7 @@ from harness.scoring.criteria.aircraft_columns import (
     attitude_key,
     batch_attitude_columns,
     controlled_element,
+    controlled_elements,
 )
 from harness.scoring.criteria.describing import saturation_df
 from harness.scoring.criteria.loop import LoopResult, loop_analysis
@@ -90,23 +92,21 @@ def vehicle_columns(
     by_gain = {}
     shared = _floats(attitude)  # the aircraft's columns, converted once for every gain
     for k, pv, onset, cycle in zip(distinct, analyses, onsets, cycles, strict=True):
-        out = _floats({
-            "k_crit": pv.k_crit,
-            "omega_crit_rad_s": pv.omega_crit_rad_s,
-            "gain_margin_db": pv.gain_margin_db,
-            "phase_margin_deg": pv.phase_margin_deg,
-            "crossover_rad_s": pv.crossover_rad_s,
-        })  # fmt: skip
-        out |= shared
-        out |= _floats(cycle)
-        out |= _floats({
-            "olop_frequency_rad_s": onset.olop_frequency_rad_s,
-            "olop_phase_deg": onset.olop_phase_deg,
-            "olop_gain_db": onset.olop_gain_db,
-            "olop_predicts_pio": onset.olop_predicts_pio,
+        # one dict in ``_floats``' terms (every value but a string a float), keys in order
+        by_gain[k] = {
+            "k_crit": float(pv.k_crit),
+            "omega_crit_rad_s": float(pv.omega_crit_rad_s),
+            "gain_margin_db": float(pv.gain_margin_db),
+            "phase_margin_deg": float(pv.phase_margin_deg),
+            "crossover_rad_s": float(pv.crossover_rad_s),
+            **shared,
+            **_floats(cycle),
+            "olop_frequency_rad_s": float(onset.olop_frequency_rad_s),
+            "olop_phase_deg": float(onset.olop_phase_deg),
+            "olop_gain_db": float(onset.olop_gain_db),
+            "olop_predicts_pio": float(onset.olop_predicts_pio),
             "olop_reason": onset.reason,
-        })  # fmt: skip
-        by_gain[k] = out
+        }
     return [dict(by_gain[float(g)]) for g in gains]
 
 
@@ -173,7 +173,10 @@ def batch_analyses(
     """``loop_analyses`` of every vehicle at each of its ``distinct_gains``, all vehicles
     at once (``loop_analysis_many``); where that fails, ``None`` for every vehicle, so
     each is computed, or fails, on its own."""
-    loops = [(controlled_element(v), v.pilot_num, v.pilot_den, v.delay_s) for v in vehicles]
+    elements = controlled_elements(vehicles)
+    loops = [
+        (yc, v.pilot_num, v.pilot_den, v.delay_s) for yc, v in zip(elements, vehicles, strict=True)
+    ]
     distinct = [distinct_gains(g) for g in gains]
     try:
         return list(loop_analysis_many(loops, distinct, omega_range_rad_s=OMEGA_RANGE_RAD_S))
@@ -251,6 +254,13 @@ def _values_by_system(systems: Sequence[Rational], omegas: Sequence[float]) -> l
     rows: dict[int, list[int]] = {}
     for i, system in enumerate(systems):
         rows.setdefault(id(system), []).append(i)
+    dims = {0 if s.ss is None or s.factors else s.ss[0].shape[0] for s in systems}
+    if len(dims) == 1 and 0 not in dims and max(len(m) for m in rows.values()) < DENSE_BELOW:
+        # what each system's own call computes (a dense solve each), all in one call
+        h = dense_values([s.resolvent for s in systems], 1j * np.asarray(omegas, float))
+        with np.errstate(divide="ignore"):
+            log_abs, angle = np.log10(np.abs(h)), np.angle(h)
+        return [complex(g) for g in 10.0**log_abs * np.exp(1j * angle)]
     out: list[complex] = [0j] * len(systems)
     for members in rows.values():
         w = np.array([omegas[i] for i in members])
