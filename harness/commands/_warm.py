@@ -26,7 +26,9 @@ from harness.core.paths import DB_NAME
 if TYPE_CHECKING:
     from harness.execution.workers import Workers
 
-RECORDER_MODULES = ("harness.outputs.recording",)  # Rerun: 0.4-0.6 s to import
+# Rerun (0.4-0.6 s to import), and pandas, which pyarrow imports at a run's first
+# recording (``pa.array`` checks for pandas objects): 0.4 s there otherwise.
+RECORDER_MODULES = ("harness.outputs.recording", "pandas")
 
 
 @contextmanager
