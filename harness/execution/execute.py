@@ -9,6 +9,7 @@ do not depend on the number of workers or on Dask.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack
@@ -37,6 +38,10 @@ from harness.execution.store import ResultsStore
 from harness.execution.tasks import Recorder, fly_task, make_tasks
 from harness.execution.workers import WORKER_MODULES, Workers, blas_on_one_thread
 from harness.plants.registry import plant_kind
+
+# Runs of one onset round below which splitting it between workers costs more than it
+# saves: a round's fixed cost (its steps) is ~70 ms, a member's ~1.5 ms (paper_stage1).
+ROUND_MEMBERS = 64
 
 
 class Progress:
@@ -143,10 +148,17 @@ def search_on(
     pool: _Pool | DaskPool, searches: dict[str, RunSpec], config: OnsetConfig, workers: int
 ) -> dict[str, OnsetResult]:
     """The onset of every search (reference run by key) on ``pool``: the searches dealt
-    round-robin into one group per worker, each group flown in lockstep in one worker
-    (``find_onsets``: a round of a group is one batch, whatever its number of searches)."""
+    round-robin into groups, each group flown in lockstep in one worker (``find_onsets``:
+    a round of a group is one batch, whatever its number of searches).
+
+    A round costs about one simulation until it holds some ``ROUND_MEMBERS`` runs, so
+    there are only as many groups as rounds of that size (paper_stage1's 3 searches of
+    16 gains: one group, 0.25 s in one worker against 0.31-0.37 s split between two).
+    """
     keys = list(searches)
-    groups = [keys[g :: max(1, workers)] for g in range(min(len(keys), max(1, workers)))]
+    scan = 2 * config.points * len(keys)  # the first round's runs, the largest
+    n = min(len(keys), max(1, workers), max(1, math.ceil(scan / ROUND_MEMBERS)))
+    groups = [keys[g::n] for g in range(n)]
     jobs = [([searches[k] for k in group], config) for group in groups]
     found: dict[str, OnsetResult] = {}
     for group, results in zip(groups, pool.map(find_onsets, jobs), strict=True):
