@@ -111,11 +111,17 @@ class DaskPool:
         import dask
         from dask.distributed import Client, LocalCluster
 
+        from harness.execution.warm_up import warm_up
+
         if self.n_local is not None:
             with dask.config.set(LOCAL_CONFIG):  # read as the nannies start their workers
                 self._cluster = LocalCluster(n_workers=self.n_local, threads_per_worker=1,
                                              processes=True, dashboard_address=None)  # fmt: skip
             self._client = Client(self._cluster)
+            # Every worker warms up now, at once (the onset searches may keep only one
+            # busy, and the others would warm up in their first task, after them). A
+            # warm-up that fails costs only time: the task then loads and reports it.
+            self._client.run(warm_up, on_error="ignore")
         else:
             try:
                 self._client = Client(self.address, timeout=f"{DASK_CONNECT_S:g}s")
