@@ -63,10 +63,10 @@ def _where() -> tuple[int, int | None, bool, bool, int]:
     import sys
 
     from harness.core.kernels import first_violation
-    from harness.execution import warm_server
+    from harness.execution import workers
 
     loaded = bool(getattr(first_violation, "signatures", None))
-    return os.getppid(), warm_server.SERVER_PID, loaded, "scipy.linalg" in sys.modules, os.getpid()
+    return os.getppid(), workers.SERVER_PID, loaded, "scipy.linalg" in sys.modules, os.getpid()
 
 
 def test_warm_workers_are_forked_from_the_server_with_its_kernels_loaded():

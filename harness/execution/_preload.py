@@ -6,15 +6,14 @@ from __future__ import annotations
 import contextlib
 import os
 
-from harness.execution import warm_server
+from harness.execution import workers
 from harness.execution.warm_up import warm_up
-from harness.execution.workers import die_with_parent
 
-warm_server.SERVER_PID = os.getpid()
+workers.SERVER_PID = os.getpid()
 # Its workers die with it, and it with the process that started it (a kill -9 of that
 # leaves nothing behind). Had that one died before this line, the server has no worker
 # yet and ends by itself (multiprocessing's "alive" pipe is closed).
-die_with_parent()
+workers.die_with_parent()
 
 
 # A warm-up that fails costs nothing but time: each worker then loads (and reports) it.

@@ -25,8 +25,6 @@ import signal
 from collections.abc import Iterable
 
 PRELOAD = "harness.execution._preload"
-# In the server and the workers forked from it: the server's pid (set by the preload).
-SERVER_PID: int | None = None
 
 
 def start(extra: Iterable[str] = ()) -> None:

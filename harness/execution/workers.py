@@ -27,6 +27,8 @@ THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
 # What every worker imports when it starts (a campaign adds its plant kinds' builders).
 WORKER_MODULES = ("harness.execution.tasks", "harness.execution.onset", "harness.core.kernels")
+# In the warm server and the workers forked from it: the server's pid (its preload sets it).
+SERVER_PID: int | None = None
 KILL_WAIT_S = 30.0  # bound on waiting for killed workers and the pool's thread (a hang guard)
 
 
@@ -80,9 +82,7 @@ def _start_worker(parent_pid: int | None, modules: tuple[str, ...]) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if parent_pid is None:  # forked by the warm server: it is the parent
-        from harness.execution import warm_server
-
-        parent_pid = warm_server.SERVER_PID or os.getppid()
+        parent_pid = SERVER_PID or os.getppid()
     die_with_parent(parent_pid)
     one_blas_thread_env()
     one_blas_thread()  # for the whole life of the worker
