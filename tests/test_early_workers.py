@@ -46,13 +46,19 @@ def test_a_refused_file_stops_the_early_workers(cli, campaign_file, tmp_path):
     assert not (tmp_path / "o").exists()  # refused before anything was written
 
 
-def test_the_workers_load_rerun_early_unless_the_file_records_nothing():
+def test_the_workers_load_rerun_early_unless_the_file_records_nothing(tmp_path):
+    from harness.commands._resume import CampaignFile
     from harness.commands._warm import may_record
 
-    assert may_record(b"name: a\nrecord: none\n") is False
-    assert may_record(b"name: a\nrecord: all\n") is True
-    assert may_record(b"name: a\n") is True  # the default, pio, records the PIO runs
-    assert may_record(b"name: [unclosed\n") is True  # in doubt: the full path says why
+    def file(text: bytes) -> CampaignFile:
+        path = tmp_path / "c.yaml"
+        path.write_bytes(text)
+        return CampaignFile(path)
+
+    assert may_record(file(b"name: a\nrecord: none\n")) is False
+    assert may_record(file(b"name: a\nrecord: all\n")) is True
+    assert may_record(file(b"name: a\n")) is True  # the default, pio, records the PIO runs
+    assert may_record(file(b"name: [unclosed\n")) is True  # in doubt: the full path says why
 
 
 def _where() -> tuple[int, int | None, bool, bool, int]:

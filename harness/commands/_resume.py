@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import fcntl
+import functools
 import hashlib
 import importlib.util
 import json
@@ -36,6 +37,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Any
 
 from harness.campaign.yamlfile import MAX_FILE_BYTES, decode, parse, read_bytes
 from harness.core.atomic import write_text
@@ -78,32 +80,50 @@ def eligible(args: argparse.Namespace) -> bool:
     return not (args.fresh or args.dask or args.flightgear) and args.workers >= 0
 
 
-def replay(args: argparse.Namespace) -> Answer | None:
+class CampaignFile:
+    """The campaign file of ``harness run``, read once, before the full path loads it.
+
+    ``text`` is its bytes (None: unreadable, or larger than a campaign file may be: the
+    full path refuses it with its message); ``data`` its top-level YAML mapping, parsed
+    when first asked for (the remembered answer given ``--out`` never parses it).
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        try:
+            raw: bytes | None = read_bytes(path)
+        except UserError:
+            raw = None
+        self.text = raw if raw is not None and len(raw) <= MAX_FILE_BYTES else None
+
+    @functools.cached_property
+    def data(self) -> dict[str, Any] | None:
+        """The file's top-level mapping by the full path's bounded reader (a hostile file
+        costs no more here); None when it is no campaign YAML: the full path says why."""
+        if self.text is None:
+            return None
+        try:
+            data, _ = parse(decode(self.text, self.path), self.path)
+        except UserError:
+            return None
+        return data if isinstance(data, dict) else None
+
+
+def replay(args: argparse.Namespace, file: CampaignFile) -> Answer | None:
     """The remembered answer of this command, or None when it must run in full."""
     if not eligible(args):
         return None
     try:
-        text = campaign_bytes(args)
-        out = out_dir(args, text) if text is not None else None
-        if text is None or out is None or not os.access(out, os.W_OK | os.X_OK):
+        out = out_dir(args, file) if file.text is not None else None
+        if file.text is None or out is None or not os.access(out, os.W_OK | os.X_OK):
             return None  # a folder the full path refuses to run into (a read-only medium)
         record = json.loads((out / RECORD_NAME).read_text(encoding="utf-8"))
         with _shared_lock(out) as locked:
-            if not locked or record.get("key") != _key(args, text, out):
+            if not locked or record.get("key") != _key(args, file.text, out):
                 return None
             return Answer(**record["answer"])
     except Exception:  # any doubt (a damaged record, unreadable YAML): the full path
         return None
-
-
-def campaign_bytes(args: argparse.Namespace) -> bytes | None:
-    """The campaign file as the full path is about to read it (None: unreadable, or
-    larger than a campaign file may be: the full path refuses it with its message)."""
-    try:
-        raw = read_bytes(args.campaign)
-    except UserError:
-        return None
-    return raw if len(raw) <= MAX_FILE_BYTES else None
 
 
 def remember(
@@ -125,17 +145,13 @@ def remember(
         return
 
 
-def out_dir(args: argparse.Namespace, text: bytes) -> Path | None:
+def out_dir(args: argparse.Namespace, file: CampaignFile) -> Path | None:
     """``--out``, else ``out/<name>`` with the name read from the file (a record there
     holds the key of these very bytes, so a name the full path would refuse has none).
     None when the file is no campaign YAML: the full path says why."""
     if args.out is not None:
         return Path(args.out)
-    try:  # the full path's bounded reader: a hostile file costs no more here
-        data, _ = parse(decode(text, args.campaign), args.campaign)
-    except UserError:
-        return None
-    name = data.get("name") if isinstance(data, dict) else None
+    name = file.data.get("name") if file.data is not None else None
     return Path("out") / name if isinstance(name, str) and name else None
 
 

@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING
 from harness.core.paths import DB_NAME
 
 if TYPE_CHECKING:
+    from harness.commands._resume import CampaignFile
     from harness.execution.workers import Workers
 
 # Rerun (0.4-0.6 s to import), and pandas, which pyarrow imports at a run's first
@@ -33,14 +34,15 @@ RECORDER_MODULES = ("harness.outputs.recording", "pandas")
 
 @contextmanager
 def early_workers(
-    args: argparse.Namespace, text: bytes | None, out: Path | None
+    args: argparse.Namespace, file: CampaignFile, out: Path | None
 ) -> Iterator[Workers | None]:
-    """Local workers for ``harness run`` of the campaign file ``text``, forked from a warm
+    """Local workers for ``harness run`` of the campaign ``file``, forked from a warm
     server started now, when the run will surely fly into ``out`` on more than one;
     stopped with the context (killed if it ends by an exception). Not for a file that
     may name ``plugins:`` (code imported after the server started: it would not know)."""
     n = args.workers or os.cpu_count() or 1
     fresh = out is not None and (args.fresh or not (out / DB_NAME).exists())
+    text = file.text
     unsure = text is None or b"plugins" in text  # unreadable, or it may name plugins
     if text is None or unsure or args.dask or args.flightgear or n <= 1 or not fresh:
         yield None
@@ -48,19 +50,12 @@ def early_workers(
     from harness.execution import warm_server
     from harness.execution.workers import WORKER_MODULES, Workers
 
-    warm_server.start(RECORDER_MODULES if may_record(text) else ())
+    warm_server.start(RECORDER_MODULES if may_record(file) else ())
     with Workers(n, WORKER_MODULES, warm=True) as workers:
         yield workers
 
 
-def may_record(text: bytes) -> bool:
-    """Whether the campaign file ``text`` may record a run: all but ``record: none``
-    (the default, ``pio``, records the runs with PIO). True when in doubt."""
-    from harness.campaign.yamlfile import decode, parse
-    from harness.core.errors import UserError
-
-    try:
-        data, _ = parse(decode(text, "<campaign>"))
-    except UserError:
-        return True
-    return not (isinstance(data, dict) and data.get("record") == "none")
+def may_record(file: CampaignFile) -> bool:
+    """Whether the campaign ``file`` may record a run: all but ``record: none`` (the
+    default, ``pio``, records the runs with PIO). True when in doubt."""
+    return not (file.data is not None and file.data.get("record") == "none")

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from harness.commands._resume import Answer
+    from harness.commands._resume import Answer, CampaignFile
 
 EXIT_ALL_FAILED = 1  # every run of the campaign failed (an error, not a result)
 
@@ -35,9 +35,10 @@ def run(args: argparse.Namespace) -> int:
     from harness.commands import _resume
     from harness.commands._typed import tell_activate
 
-    answer = _resume.replay(args)  # the same command after it finished: nothing to fly
+    file = _resume.CampaignFile(args.campaign)  # what the answer is remembered under
+    answer = _resume.replay(args, file)  # the same command after it finished: nothing to fly
     if answer is None:
-        answer = fly(args)
+        answer = fly(args, file)
     else:
         replayed(answer, args.quiet)
     if answer.error:
@@ -47,15 +48,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def fly(args: argparse.Namespace) -> Answer:
-    """Load and validate the campaign, fly what its store lacks and print the summary;
-    the answer is remembered for the next run of the same command."""
+def fly(args: argparse.Namespace, file: CampaignFile) -> Answer:
+    """Load and validate the campaign (``file``, as read before), fly what its store
+    lacks and print the summary; the answer is remembered for the next run of the same
+    command."""
     from harness.commands import _resume
     from harness.commands._warm import early_workers
 
-    text = _resume.campaign_bytes(args)  # what the answer will be remembered under
-    guess = _resume.out_dir(args, text) if text is not None else None
-    with early_workers(args, text, guess) as started:  # warming up from now on
+    guess = _resume.out_dir(args, file) if file.text is not None else None
+    with early_workers(args, file, guess) as started:  # warming up from now on
         from harness import api
         from harness.commands._compile import NOTE, kernels_compiled
         from harness.commands._disk import recordings_warning
@@ -98,7 +99,7 @@ def fly(args: argparse.Namespace) -> Answer:
     if view is not None and not table.empty:
         print(f"streaming the run to FlightGear at {view.host}:{view.port}, at real time")
         stream_stored_run(view, out, str(table["run_id"].iloc[0]))
-    _resume.remember(args, text, out, campaign.keys.plugins, answer)
+    _resume.remember(args, file.text, out, campaign.keys.plugins, answer)
     return answer
 
 
