@@ -42,11 +42,16 @@ def atomic_write(path: str | Path, write: Callable[[Path], Any]) -> Path:
             os.close(fd)
         os.replace(tmp, path)
     except OSError as exc:
-        raise UserError(f"cannot write {path}: {exc.strerror or exc}; free some space, "
-                        "make the folder writable or choose another path") from None  # fmt: skip
+        raise write_error(path, exc) from None
     finally:
         tmp.unlink(missing_ok=True)
     return path
+
+
+def write_error(path: Path, exc: OSError) -> UserError:
+    """The one-line error of a write of ``path`` that failed with ``exc``."""
+    return UserError(f"cannot write {path}: {exc.strerror or exc}; free some space, "
+                     "make the folder writable or choose another path")  # fmt: skip
 
 
 def write_text(path: str | Path, text: str) -> Path:

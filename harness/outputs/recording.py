@@ -21,7 +21,7 @@ import pyarrow as pa
 import rerun as rr
 from rerun.chunk import RrdReader
 
-from harness.core.atomic import atomic_write, partial_name
+from harness.core.atomic import atomic_write, partial_name, write_error
 from harness.core.errors import UserError
 from harness.core.simulation import Record
 from harness.outputs.blueprint import LAYOUTS, default_blueprint
@@ -209,20 +209,14 @@ def _close(rec: rr.RecordingStream) -> None:
 def _begun(path: Path, send: Callable[[Path], rr.RecordingStream]) -> rr.RecordingStream:
     """``send`` into the temporary file ``atomic_write`` would write ``path`` under, left
     open for ``atomic_write(path, close)`` to finish; on failure no file is left and the
-    error is ``atomic_write``'s one-line ``UserError``."""
+    error is ``atomic_write``'s one-line ``UserError`` (``write_error``)."""
     tmp = partial_name(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         return _sent(send, tmp)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        failed = exc
-
-        def fail(_: Path) -> None:
-            raise failed
-
-        atomic_write(path, fail)  # raises the UserError, leaving nothing behind
-        raise
+        raise write_error(path, exc) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
