@@ -214,9 +214,10 @@ class _Pool:
 
 
 def _worker_modules(campaign: Campaign) -> list[str]:
-    """What a worker imports when it starts: the runner, the kernels and the campaign's
-    plant kinds (a plant that loads its simulator lazily loads it once per worker, on
-    its first task; the recording writer is imported by the first recording)."""
+    """What a worker imports when it starts: ``WORKER_MODULES`` (how a task and an onset
+    search fly, the kernels) and the campaign's plant kinds (a plant that loads its
+    simulator lazily loads it once per worker, on its first task; the recording writer
+    is imported by the first recording)."""
     modules = list(WORKER_MODULES)
     kinds = sorted({spec.plant.kind for spec in campaign.runs})
     modules += [plant_kind(kind).build.__module__ for kind in kinds]
