@@ -90,3 +90,18 @@ def test_warm_workers_are_forked_from_the_server_with_its_kernels_loaded():
     assert all(loaded and linalg for _, _, loaded, linalg, _ in got)  # warm at their start
     assert len({pid for *_, pid in got}) <= 2
     assert not multiprocessing.active_children()  # stopped with the context
+
+
+def test_no_warm_server_for_a_main_module_read_from_stdin(monkeypatch):
+    import sys
+    import types
+
+    from harness.execution import warm_server
+
+    main = types.ModuleType("__main__")
+    monkeypatch.setitem(sys.modules, "__main__", main)
+    assert warm_server.usable()  # python -c: no file to run again
+    main.__file__ = __file__
+    assert warm_server.usable()
+    main.__file__ = "<stdin>"  # python - < script.py
+    assert not warm_server.usable()

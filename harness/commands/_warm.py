@@ -50,6 +50,9 @@ def early_workers(
     from harness.execution import warm_server
     from harness.execution.workers import WORKER_MODULES, Workers
 
+    if not warm_server.usable():  # a main module the server's workers cannot run again
+        yield None
+        return
     warm_server.start(RECORDER_MODULES if may_record(file) else ())
     with Workers(n, WORKER_MODULES, warm=True) as workers:
         yield workers

@@ -21,10 +21,21 @@ As with any forkserver, each worker runs the main module again as ``__mp_main__`
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
+import sys
 from collections.abc import Iterable
 
 PRELOAD = "harness.execution._preload"
+
+
+def usable() -> bool:
+    """Whether workers of this process can be forked from a warm server: each runs the
+    main module again from its file, so a main module read from stdin (``<stdin>``) or
+    from a file gone since cannot be (they are forked from this process instead)."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    return path is None or os.path.isfile(path)
 
 
 def start(extra: Iterable[str] = ()) -> None:
